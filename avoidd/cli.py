@@ -1,0 +1,74 @@
+"""argv -> configuration -> the right entry point. The only module that reads argv.
+
+Exit codes: 0 the flight reached its target with no collision, 1 the run
+completed but failed, 2 bad input (a one-line message, never a traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from avoidd.errors import AvoiddError, InputError
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from avoidd.scenario import load_scenario
+    from avoidd.simulate import simulate, write_outputs
+
+    worst = EXIT_OK
+    for path in args.scenario:
+        sc = load_scenario(path)
+        result = simulate(sc)
+        out = Path(args.out) if len(args.scenario) == 1 else Path(args.out) / Path(path).stem
+        write_outputs(result, out, plot=not args.no_plot)
+        s = result.summary()
+        status = "reached" if result.reached else "NOT reached"
+        if result.collided:
+            status += ", COLLISION"
+        print(
+            f"{sc.name}: {status} in {s['time_s']:.2f} s, min clearance {s['min_clearance_m']:.1f} m, "
+            f"detour {s['detour_ratio']}, {s['speedup_x_real_time']}x real time -> {out}"
+        )
+        if not result.ok:
+            worst = EXIT_FAILED
+    return worst
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="avoidd", description="Collision-avoidance supervisor for fixed-speed vehicles (unicycle model).")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sim = sub.add_parser("simulate", help="fly scenario files headless; write trajectory.csv, summary.json, plot.png")
+    sim.add_argument("scenario", nargs="+", help="scenario YAML file(s)")
+    sim.add_argument("--out", default="out", help="output directory (one subdirectory per scenario when several)")
+    sim.add_argument("--no-plot", action="store_true", help="skip plot.png")
+    sim.set_defaults(func=_cmd_simulate)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except InputError as e:
+        print(f"avoidd: error: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except AvoiddError as e:
+        print(f"avoidd: error: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

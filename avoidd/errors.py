@@ -1,0 +1,37 @@
+"""One error root for avoidd, with small subclasses (shapely's habit).
+
+Every message names where the bad value came from (a file and a field) and
+what is wrong with it, on one line, so that the command line can print it
+as it is and exit with code 2.
+"""
+
+from __future__ import annotations
+
+
+class AvoiddError(Exception):
+    """Root of every error avoidd raises on purpose."""
+
+
+class InputError(AvoiddError):
+    """Bad input: a file, a field or a value that cannot be used.
+
+    ``where`` names the source (a file path, optionally with a field path),
+    ``message`` what is wrong; ``str()`` joins them on one line.
+    """
+
+    def __init__(self, where: str, message: str) -> None:
+        self.where = where
+        self.message = message
+        super().__init__(f"{where}: {message}" if where else message)
+
+
+class ScenarioError(InputError):
+    """A scenario file that cannot be flown as written."""
+
+
+class GeometryError(AvoiddError):
+    """A geometric object that violates its definition (e.g. a self-intersecting polygon)."""
+
+
+class TransitionError(AvoiddError):
+    """An event that the supervisor's transition table does not allow in the current mode."""

@@ -1,0 +1,180 @@
+"""Headless closed loop: the unicycle plant, the supervisor, one row per step tau.
+
+The plant integrates eq. 3.22 exactly with its own delay line; the
+supervisor sees the plant's state at each tick and its command reaches the
+plant T_d later. Collision and clearance are measured against the real
+obstacles here, independently of the supervisor's decisions.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from avoidd.scenario import Scenario
+from avoidd.supervisor.modes import Mode
+from avoidd.supervisor.supervisor import Supervisor
+from avoidd.vehicle import DelayLine, VehicleState
+from avoidd.world import KnownWorld
+
+TRAJECTORY_HEADER = ("t", "x", "y", "theta", "mode", "omega_cmd")
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Columns of trajectory.csv: t, x, y, theta, mode, omega_cmd."""
+
+    t: tuple[float, ...]
+    x: tuple[float, ...]
+    y: tuple[float, ...]
+    theta: tuple[float, ...]
+    mode: tuple[Mode, ...]
+    omega_cmd: tuple[float, ...]
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    scenario: Scenario
+    trajectory: Trajectory
+    reached: bool
+    collided: bool
+    min_clearance_m: float
+    time_s: float
+    mode_time_s: dict[str, float]
+    transitions: int
+    degraded_ticks: int
+    wall_time_s: float
+
+    @property
+    def ok(self) -> bool:
+        return self.reached and not self.collided
+
+    def summary(self) -> dict[str, object]:
+        sc = self.scenario
+        straight = math.hypot(sc.target[0] - sc.start.x_m, sc.target[1] - sc.start.y_m)
+        straight_s = max(straight - sc.arrival_radius_m, 0.0) / sc.limits.speed_m_s
+        return {
+            "scenario": sc.name,
+            "reached": self.reached,
+            "collided": self.collided,
+            "min_clearance_m": round(self.min_clearance_m, 3),
+            "time_s": round(self.time_s, 6),
+            "straight_line_time_s": round(straight_s, 6),
+            "detour_ratio": round(self.time_s / straight_s, 6) if straight_s > 0 else None,
+            "mode_time_s": {k: round(v, 6) for k, v in self.mode_time_s.items()},
+            "mode_transitions": self.transitions,
+            "degraded_ticks": self.degraded_ticks,
+            "steps": len(self.trajectory),
+            "speedup_x_real_time": round(self.time_s / self.wall_time_s, 1) if self.wall_time_s > 0 else None,
+        }
+
+
+class _Clearance:
+    """d(vehicle, real obstacles) per step, through the spatial index, with a cached neighbourhood."""
+
+    def __init__(self, world: KnownWorld, radius_m: float) -> None:
+        self.world = world
+        self.radius = radius_m
+        self.center: tuple[float, float] | None = None
+        self.idx: tuple[int, ...] = ()
+
+    def __call__(self, x: float, y: float) -> float:
+        c = self.center
+        if c is None or math.hypot(x - c[0], y - c[1]) > 0.5 * self.radius:
+            self.center = (x, y)
+            self.idx = self.world.near(x, y, self.radius)
+        obs = self.world.obstacles
+        return min((obs[i].distance(x, y) for i in self.idx), default=math.inf)
+
+
+def simulate(scenario: Scenario, supervisor: Supervisor | None = None) -> SimulationResult:
+    """Fly the scenario to its target or to max_time_s; one row per step tau."""
+    lim = scenario.limits
+    world = scenario.world()
+    sup = supervisor or Supervisor(world, lim, scenario.target)
+    tau, td, speed = lim.step_s, lim.delay_s, lim.speed_m_s
+    n_max = int(math.floor(scenario.max_time_s / tau + 1e-9))
+    state = scenario.start
+    plant = DelayLine()
+    s = sup.initial_state()
+    clearance_of = _Clearance(world, 4.0 * lim.turn_radius_m)
+    ts: list[float] = []
+    xs: list[float] = []
+    ys: list[float] = []
+    ths: list[float] = []
+    modes: list[Mode] = []
+    cmds: list[float] = []
+    mode_time = {m.value: 0.0 for m in Mode}
+    tx, ty = scenario.target
+    r_arr = scenario.arrival_radius_m
+    min_clear = math.inf
+    reached = False
+    transitions = 0
+    prev_mode = s.mode
+    t0 = time.perf_counter()
+    prev: VehicleState | None = None
+    for k in range(n_max + 1):
+        t = k * tau
+        c = clearance_of(state.x_m, state.y_m)
+        if c < min_clear:
+            min_clear = c
+        if prev is not None and c <= 0.0:
+            pass
+        s, d = sup.step(s, state, t)
+        ts.append(t)
+        xs.append(state.x_m)
+        ys.append(state.y_m)
+        ths.append(state.heading_rad)
+        modes.append(d.mode)
+        cmds.append(d.omega_cmd_rad_s)
+        if d.mode is not prev_mode:
+            transitions += 1
+            prev_mode = d.mode
+        if math.hypot(tx - state.x_m, ty - state.y_m) <= r_arr:
+            reached = True
+            break
+        if k == n_max:
+            break
+        mode_time[d.mode.value] += tau
+        plant = plant.issue(t, d.omega_cmd_rad_s, td)
+        prev = state
+        state, plant = plant.advance(state, t, t + tau, speed)
+    wall = time.perf_counter() - t0
+    traj = Trajectory(tuple(ts), tuple(xs), tuple(ys), tuple(ths), tuple(modes), tuple(cmds))
+    return SimulationResult(
+        scenario,
+        traj,
+        reached,
+        min_clear <= 0.0,
+        min_clear,
+        ts[-1],
+        mode_time,
+        transitions,
+        s.degraded_ticks,
+        wall,
+    )
+
+
+def write_outputs(result: SimulationResult, out_dir: str | Path, plot: bool = True) -> Path:
+    """trajectory.csv, summary.json and (unless plot=False) plot.png in `out_dir`."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    tr = result.trajectory
+    with (out / "trajectory.csv").open("w", newline="", encoding="utf-8") as f:
+        w = csv.writer(f)
+        w.writerow(TRAJECTORY_HEADER)
+        for row in zip(tr.t, tr.x, tr.y, tr.theta, tr.mode, tr.omega_cmd, strict=True):
+            w.writerow((f"{row[0]:.6f}", f"{row[1]:.6f}", f"{row[2]:.6f}", f"{row[3]:.9f}", row[4].value, f"{row[5]:.9f}"))
+    (out / "summary.json").write_text(json.dumps(result.summary(), indent=2) + "\n", encoding="utf-8")
+    if plot:
+        from avoidd.plot import plot_result
+
+        plot_result(result, out / "plot.png")
+    return out

@@ -1,0 +1,79 @@
+"""Guards of the automaton: maneuver centres, viability (eq. 5.5-5.6) and collision risk (definition 26).
+
+All functions take the world and the indices of the obstacles worth looking
+at (the neighbourhood the spatial index returned) and never look further.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from avoidd.vehicle import VehicleState
+from avoidd.world import KnownWorld, bbox_distance
+
+NO_OBSTACLE_M = 1.0e12  # the clearance reported when nothing is near
+
+
+def left_center(state: VehicleState, turn_radius_m: float) -> tuple[float, float]:
+    """X^CL = x + r_c [-sin theta, cos theta] (eq. 5.8, 5.10)."""
+    return (state.x_m - turn_radius_m * math.sin(state.heading_rad), state.y_m + turn_radius_m * math.cos(state.heading_rad))
+
+
+def right_center(state: VehicleState, turn_radius_m: float) -> tuple[float, float]:
+    """X^CR = x + r_c [sin theta, -cos theta] (eq. 5.9, 5.11)."""
+    return (state.x_m + turn_radius_m * math.sin(state.heading_rad), state.y_m - turn_radius_m * math.cos(state.heading_rad))
+
+
+def center(state: VehicleState, turn_radius_m: float, side: int) -> tuple[float, float]:
+    """The centre of the left (side = +1) or right (side = -1) maneuver."""
+    return left_center(state, turn_radius_m) if side > 0 else right_center(state, turn_radius_m)
+
+
+def clearance(
+    world: KnownWorld, idx: Sequence[int], cx: float, cy: float, radius_m: float, horizon_m: float
+) -> float:
+    """min_Q d_Q(X^C) - (r_c + eps): positive iff the maneuver is viable (eq. 5.5-5.6 negated).
+
+    Obstacles whose box is farther than radius + horizon from the centre are
+    skipped: the answer is exact below `horizon_m` and at least `horizon_m` above it.
+    """
+    best = NO_OBSTACLE_M
+    cutoff = radius_m + horizon_m
+    obstacles = world.obstacles
+    for i in idx:
+        if bbox_distance(world.bounds_of(i), cx, cy) > cutoff:
+            continue
+        d = obstacles[i].distance(cx, cy) - radius_m
+        if d < best:
+            best = d
+    return best
+
+
+def collision_risk(
+    world: KnownWorld, idx: Sequence[int], state: VehicleState, turn_radius_m: float, reach_m: float
+) -> bool:
+    """Condition C: heading towards an obstacle within 4 r_c (eq. 5.2), or any obstacle within reach.
+
+    Definition 26 alone looks only ahead. In discrete time a vehicle flying
+    beside an obstacle (not towards it) can turn into it within a tick, so C
+    also holds whenever an obstacle is within `reach_m` (2 r_c + eps plus the
+    distance flown before the next test): the farthest any maneuver circle
+    from the next effect state can reach. Outside that reach both maneuvers
+    are viable whatever the heading, so skipping the test there is safe.
+    """
+    look = 4.0 * turn_radius_m
+    x, y = state.x_m, state.y_m
+    ch, sh = math.cos(state.heading_rad), math.sin(state.heading_rad)
+    obstacles = world.obstacles
+    for i in idx:
+        if bbox_distance(world.bounds_of(i), x, y) > look:
+            continue
+        d = obstacles[i].distance(x, y)
+        if d <= reach_m:
+            return True
+        if d <= look:
+            _, qx, qy = obstacles[i].nearest(x, y)
+            if (qx - x) * ch + (qy - y) * sh > 0.0:  # theta^T R > 0: moving towards it
+                return True
+    return False

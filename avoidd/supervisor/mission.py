@@ -1,0 +1,37 @@
+"""The point-and-go mission controller (section 4.2).
+
+The desired heading is the bearing to the target. For a positive heading
+theta the vehicle turns left when the desired heading lies in
+I1 = [theta, pi] U [-pi, theta - pi] and right when it lies in
+I2 = [theta - pi, theta]; for a negative heading, left in I3 = [theta, theta + pi],
+right in I4 = [theta + pi, pi] U [-pi, theta]. Both cases are the sign of the
+heading error wrapped to [-pi, pi), which is what `turn_direction` computes.
+Near alignment the command is proportional, so it settles without chattering.
+"""
+
+from __future__ import annotations
+
+import math
+
+from avoidd.vehicle import VehicleLimits, VehicleState, clamp_turn_rate, wrap_angle
+
+
+def bearing_rad(state: VehicleState, target: tuple[float, float]) -> float:
+    """Desired heading: atan2(y_T - y, x_T - x)."""
+    return math.atan2(target[1] - state.y_m, target[0] - state.x_m)
+
+
+def turn_direction(heading_rad: float, desired_rad: float) -> int:
+    """+1 to turn left, -1 to turn right, 0 when aligned (intervals I1-I4 of section 4.2)."""
+    err = wrap_angle(desired_rad - heading_rad)
+    return 0 if err == 0.0 else (1 if err > 0.0 else -1)
+
+
+def point_and_go(state: VehicleState, target: tuple[float, float], limits: VehicleLimits) -> float:
+    """omega_cmd: full rate towards the target's bearing, proportional within the last 2 tau of turn.
+
+    `state` is the state at which the command takes effect (now + T_d), so the
+    delay does not make the loop overshoot.
+    """
+    err = wrap_angle(bearing_rad(state, target) - state.heading_rad)
+    return clamp_turn_rate(err / (2.0 * limits.step_s), limits)

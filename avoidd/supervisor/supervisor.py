@@ -1,0 +1,248 @@
+"""The safe supervisor (theorem 1, figure 5.4): mission control until a maneuver must start.
+
+Each tick, given the measured state at time t:
+
+1. The delay. Commands already issued fly the vehicle until t + T_d, so the
+   supervisor predicts that *effect state* x_e exactly with the unicycle and
+   its own record of what it issued. A command issued now acts from x_e for
+   one step tau and leads to x+(u) = arc(x_e, u, tau).
+2. The invariant. At every tick at least one maneuver (a full turn at
+   omega_max, definition 24) is viable from the effect state: the command
+   issued now is one for which a maneuver stays viable from x+(u). The full
+   turn of that maneuver keeps it viable (x+ stays on the same circle), so
+   such a command always exists, and theorem 1 holds in discrete time with
+   the delay: the vehicle's position at every effect state lies on a free
+   circle, more than eps from every obstacle, and between two of them it
+   flies U tau < 2 eps.
+3. The automaton. Under the mission command the guards give the event of
+   `avoidd.supervisor.modes`: no risk, risk, L or R failing, or both failing,
+   which starts the maneuver still viable from x_e (the one with more
+   clearance when both are).
+4. The maneuver. In avoid_left the command is the mission's own turn rate
+   when the left maneuver stays viable under it, and otherwise the turn rate
+   closest to it (bisected towards omega_max) that keeps the left maneuver
+   viable. So the vehicle turns only as far as it must and then skirts the
+   obstacle at the margin instead of flying a full circle beside it.
+5. The release rule (when a maneuver ends, which the thesis leaves open).
+   The maneuver ends when (a) the mission command alone keeps the maneuver
+   viable with `release_margin_m` to spare, and (b) a rollout of the mission
+   from there, for the time it needs to turn to the target plus 2 r_c of
+   straight flight, keeps the maneuver viable throughout. (b) means the
+   mission is not about to turn back into the obstacle, which is what makes
+   a naive exit chatter or orbit; (a) gives hysteresis. Until then the
+   vehicle keeps skirting the obstacle, which carries it around, so it
+   progresses instead of circling.
+6. Hysteresis on L and R: a maneuver that failed counts as failed until its
+   clearance exceeds `hysteresis_m`, so fail modes do not flicker.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+from avoidd.supervisor.guards import NO_OBSTACLE_M, center, clearance, collision_risk
+from avoidd.supervisor.mission import point_and_go
+from avoidd.supervisor.modes import Event, Mode, next_mode
+from avoidd.vehicle import DelayLine, VehicleLimits, VehicleState, arc
+from avoidd.world import KnownWorld
+
+BISECTION_STEPS = 8
+
+
+@dataclass(frozen=True, slots=True)
+class SupervisorState:
+    """What the supervisor remembers between ticks."""
+
+    mode: Mode = Mode.STANDBY
+    line: DelayLine = field(default_factory=DelayLine)
+    hood_center: tuple[float, float] | None = None
+    hood: tuple[int, ...] = ()
+    next_release_check_s: float = -math.inf
+    degraded_ticks: int = 0
+
+
+@dataclass(frozen=True, slots=True)
+class Decision:
+    """One tick's output: the turn-rate command, the mode it leaves the automaton in, and why."""
+
+    omega_cmd_rad_s: float
+    mode: Mode
+    event: Event
+    mission_omega_rad_s: float
+    effect_state: VehicleState
+    clearance_m: float
+    degraded: bool = False
+
+
+@dataclass(frozen=True)
+class Supervisor:
+    """The supervisor over a world, for a vehicle, flying point-and-go to `target`.
+
+    >>> from avoidd.geometry.obstacles import Circle
+    >>> from avoidd.vehicle import VehicleLimits, VehicleState
+    >>> lim = VehicleLimits(300.0, 0.3, 0.02, 0.01, 27.0)
+    >>> sup = Supervisor(KnownWorld((Circle((5000.0, 0.0), 500.0),)), lim, target=(9000.0, 0.0))
+    >>> state, decision = sup.step(sup.initial_state(), VehicleState(0.0, 0.0, 0.0), t_s=0.0)
+    >>> decision.mode.value, decision.omega_cmd_rad_s
+    ('standby', 0.0)
+    """
+
+    world: KnownWorld
+    limits: VehicleLimits
+    target: tuple[float, float]
+    release_margin_m: float | None = None
+    hysteresis_m: float | None = None
+    release_check_period_s: float = 0.25
+
+    @property
+    def radius_m(self) -> float:
+        """r_c + eps: a maneuver is viable when its centre is farther than this from every obstacle."""
+        return self.limits.turn_radius_m + self.limits.tolerance_m
+
+    @property
+    def reach_m(self) -> float:
+        """How far a maneuver from the next effect state can reach from the vehicle now."""
+        lim = self.limits
+        return 2.0 * lim.turn_radius_m + lim.tolerance_m + lim.speed_m_s * (lim.delay_s + 2.0 * lim.step_s)
+
+    def _release_margin(self) -> float:
+        return self.limits.tolerance_m if self.release_margin_m is None else self.release_margin_m
+
+    def _hysteresis(self) -> float:
+        return self.limits.speed_m_s * self.limits.step_s if self.hysteresis_m is None else self.hysteresis_m
+
+    def initial_state(self) -> SupervisorState:
+        return SupervisorState()
+
+    def _hood(self, s: SupervisorState, x: float, y: float) -> SupervisorState:
+        """The obstacles within 4 r_c + r_c of a centre, refreshed when the vehicle strays r_c from it."""
+        rc = self.limits.turn_radius_m
+        c = s.hood_center
+        if c is not None and math.hypot(x - c[0], y - c[1]) <= rc:
+            return s
+        return replace(s, hood_center=(x, y), hood=self.world.near(x, y, 5.0 * rc + self.reach_m))
+
+    def side_clearance(self, state: VehicleState, side: int, hood: tuple[int, ...], horizon_m: float) -> float:
+        """Clearance of the left (+1) or right (-1) maneuver from `state`."""
+        cx, cy = center(state, self.limits.turn_radius_m, side)
+        return clearance(self.world, hood, cx, cy, self.radius_m, horizon_m)
+
+    def step(self, s: SupervisorState, measured: VehicleState, t_s: float) -> tuple[SupervisorState, Decision]:
+        """One tick: (memory, state measured at t) -> (memory, decision with omega_cmd and mode)."""
+        lim = self.limits
+        tau, w = lim.step_s, lim.max_turn_rate_rad_s
+        eff, line_now = s.line.advance(measured, t_s, t_s + lim.delay_s, lim.speed_m_s)
+        line = DelayLine(*_fold(s.line, t_s))
+        s = self._hood(s, eff.x_m, eff.y_m)
+        hood = s.hood
+        u_m = point_and_go(eff, self.target, lim)
+        plus = arc(eff, u_m, tau, lim.speed_m_s)
+        horizon = self._release_margin() + 4.0 * lim.speed_m_s * tau
+        degraded = False
+
+        if not s.mode.avoiding:
+            risk = collision_risk(self.world, hood, eff, lim.turn_radius_m, self.reach_m)
+            if not risk:
+                event, cmd, clr = Event.NO_RISK, u_m, NO_OBSTACLE_M
+            else:
+                cl = self.side_clearance(plus, 1, hood, horizon)
+                cr = self.side_clearance(plus, -1, hood, horizon)
+                if cl > 0.0 or cr > 0.0:
+                    h = self._hysteresis()
+                    lfail = cl <= 0.0 or (s.mode is Mode.FAIL_LEFT and cl <= h)
+                    rfail = cr <= 0.0 or (s.mode is Mode.FAIL_RIGHT and cr <= h)
+                    if lfail and rfail:
+                        event = Event.LEFT_FAILS if cl <= 0.0 else Event.RIGHT_FAILS
+                    elif lfail:
+                        event = Event.LEFT_FAILS
+                    elif rfail:
+                        event = Event.RIGHT_FAILS
+                    else:
+                        event = Event.RISK
+                    cmd, clr = u_m, max(cl, cr)
+                else:
+                    el = self.side_clearance(eff, 1, hood, horizon)
+                    er = self.side_clearance(eff, -1, hood, horizon)
+                    side = 1 if el >= er else -1
+                    degraded = max(el, er) <= 0.0
+                    event = Event.AVOID_LEFT if side > 0 else Event.AVOID_RIGHT
+                    cmd, clr = self._skirt(eff, u_m, side, hood, horizon)
+        else:
+            side = 1 if s.mode is Mode.AVOID_LEFT else -1
+            c_m = self.side_clearance(plus, side, hood, horizon)
+            if c_m > 0.0:
+                cmd, clr = u_m, c_m
+                event = Event.HOLD
+                if c_m > self._release_margin() and t_s >= s.next_release_check_s:
+                    if self._rollout_clear(plus, side):
+                        risk = collision_risk(self.world, hood, plus, lim.turn_radius_m, self.reach_m)
+                        event = Event.RELEASE if risk else Event.RELEASE_CLEAR
+                    else:
+                        s = replace(s, next_release_check_s=t_s + self.release_check_period_s)
+            else:
+                event = Event.HOLD
+                cmd, clr = self._skirt(eff, u_m, side, hood, horizon)
+                degraded = clr <= 0.0
+
+        mode = next_mode(s.mode, event)
+        s = replace(
+            s,
+            mode=mode,
+            line=line.issue(t_s, cmd, lim.delay_s),
+            degraded_ticks=s.degraded_ticks + (1 if degraded else 0),
+        )
+        del line_now, w
+        return s, Decision(cmd, mode, event, u_m, eff, clr, degraded)
+
+    def _skirt(
+        self, eff: VehicleState, u_m: float, side: int, hood: tuple[int, ...], horizon_m: float
+    ) -> tuple[float, float]:
+        """The turn rate closest to the mission's that keeps the `side` maneuver viable, and its clearance.
+
+        The full turn omega = side * omega_max keeps x+ on the maneuver circle
+        of x_e, so it is viable whenever that maneuver is; the bisection only
+        ever returns a rate it has tested.
+        """
+        lim = self.limits
+        good = side * lim.max_turn_rate_rad_s
+        good_c = self.side_clearance(arc(eff, good, lim.step_s, lim.speed_m_s), side, hood, horizon_m)
+        bad = u_m
+        for _ in range(BISECTION_STEPS):
+            mid = 0.5 * (good + bad)
+            c = self.side_clearance(arc(eff, mid, lim.step_s, lim.speed_m_s), side, hood, horizon_m)
+            if c > 0.0:
+                good, good_c = mid, c
+            else:
+                bad = mid
+        return good, good_c
+
+    def _rollout_clear(self, start: VehicleState, side: int) -> bool:
+        """Does the mission, flown on from `start`, keep the `side` maneuver viable? (release rule (b))."""
+        lim = self.limits
+        rc = lim.turn_radius_m
+        horizon_s = math.pi / lim.max_turn_rate_rad_s + 2.0 * rc / lim.speed_m_s
+        dt = max(lim.step_s, min(0.1, 20.0 * lim.step_s))
+        span = lim.speed_m_s * horizon_s
+        hood = self.world.near(start.x_m, start.y_m, span + 2.0 * rc + self.radius_m)
+        state = start
+        t = 0.0
+        while t < horizon_s:
+            if self.side_clearance(state, side, hood, 0.0) <= 0.0:
+                return False
+            if math.hypot(self.target[0] - state.x_m, self.target[1] - state.y_m) <= lim.speed_m_s * dt:
+                return True
+            state = arc(state, point_and_go(state, self.target, lim), dt, lim.speed_m_s)
+            t += dt
+        return True
+
+
+def _fold(line: DelayLine, t_s: float) -> tuple[float, tuple[tuple[float, float], ...]]:
+    """The delay line at time t: commands that took effect by t folded into the active one."""
+    active = line.active_rad_s
+    pending = line.pending
+    i = 0
+    while i < len(pending) and pending[i][0] <= t_s:
+        active = pending[i][1]
+        i += 1
+    return active, pending[i:]
