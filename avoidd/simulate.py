@@ -14,6 +14,7 @@ import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Protocol
 
 from avoidd.scenario import Scenario
 from avoidd.supervisor.modes import Mode
@@ -94,11 +95,31 @@ class _Clearance:
         return min((obs[i].distance(x, y) for i in self.idx), default=math.inf)
 
 
-def simulate(scenario: Scenario, supervisor: Supervisor | None = None) -> SimulationResult:
-    """Fly the scenario to its target or to max_time_s; one row per step tau."""
+class Knowledge(Protocol):
+    """A world model that changes in flight (chapter 6): what the supervisor may know at time t."""
+
+    def initial_world(self, state: VehicleState) -> KnownWorld:
+        """The world known at the start, sensed from the initial state."""
+        ...
+
+    def update(self, state: VehicleState, t_s: float) -> KnownWorld | None:
+        """A new known world when the knowledge changed since the last call, else None."""
+        ...
+
+
+def simulate(
+    scenario: Scenario, supervisor: Supervisor | None = None, knowledge: Knowledge | None = None
+) -> SimulationResult:
+    """Fly the scenario to its target or to max_time_s; one row per step tau.
+
+    With `knowledge`, the supervisor avoids what the knowledge model returns
+    (e.g. shadow-mapped approximations); clearance and collision are still
+    measured against the scenario's real obstacles.
+    """
     lim = scenario.limits
     world = scenario.world()
-    sup = supervisor or Supervisor(world, lim, scenario.target)
+    known = knowledge.initial_world(scenario.start) if knowledge is not None else world
+    sup = supervisor or Supervisor(known, lim, scenario.target)
     tau, td, speed = lim.step_s, lim.delay_s, lim.speed_m_s
     n_max = int(math.floor(scenario.max_time_s / tau + 1e-9))
     state = scenario.start
@@ -119,14 +140,16 @@ def simulate(scenario: Scenario, supervisor: Supervisor | None = None) -> Simula
     transitions = 0
     prev_mode = s.mode
     t0 = time.perf_counter()
-    prev: VehicleState | None = None
     for k in range(n_max + 1):
         t = k * tau
         c = clearance_of(state.x_m, state.y_m)
         if c < min_clear:
             min_clear = c
-        if prev is not None and c <= 0.0:
-            pass
+        if knowledge is not None and k > 0:
+            new_world = knowledge.update(state, t)
+            if new_world is not None:
+                sup = sup.with_world(new_world)
+                s = sup.forget_neighbourhood(s)
         s, d = sup.step(s, state, t)
         ts.append(t)
         xs.append(state.x_m)
@@ -144,7 +167,6 @@ def simulate(scenario: Scenario, supervisor: Supervisor | None = None) -> Simula
             break
         mode_time[d.mode.value] += tau
         plant = plant.issue(t, d.omega_cmd_rad_s, td)
-        prev = state
         state, plant = plant.advance(state, t, t + tau, speed)
     wall = time.perf_counter() - t0
     traj = Trajectory(tuple(ts), tuple(xs), tuple(ys), tuple(ths), tuple(modes), tuple(cmds))

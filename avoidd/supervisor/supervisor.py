@@ -115,6 +115,15 @@ class Supervisor:
     def initial_state(self) -> SupervisorState:
         return SupervisorState()
 
+    def with_world(self, world: KnownWorld) -> Supervisor:
+        """The same supervisor over another world (a knowledge update); pair it with `forget_neighbourhood`."""
+        return replace(self, world=world)
+
+    @staticmethod
+    def forget_neighbourhood(s: SupervisorState) -> SupervisorState:
+        """Memory without the cached neighbourhood (its indices refer to the old world)."""
+        return replace(s, hood_center=None, hood=())
+
     def _hood(self, s: SupervisorState, x: float, y: float) -> SupervisorState:
         """The obstacles within 4 r_c + r_c of a centre, refreshed when the vehicle strays r_c from it."""
         rc = self.limits.turn_radius_m
