@@ -16,12 +16,16 @@ from typing import Any
 import yaml
 
 from avoidd.errors import GeometryError, InputError, ScenarioError
+from avoidd.frames import GeoOrigin
 from avoidd.geometry.obstacles import Circle, Obstacle, Polygon, Wall, spline_from_coefficients
 from avoidd.supervisor.guards import left_center, right_center
 from avoidd.vehicle import VehicleLimits, VehicleState, arc
 from avoidd.world import KnownWorld, min_separation_m, separation_violation
+from avoidd.worldfiles import scenario_world_files
 
-TOP_KEYS = {"vehicle", "start", "target", "arrival_radius_m", "max_time_s", "obstacles", "sensing", "name"}
+TOP_KEYS = {
+    "vehicle", "start", "target", "arrival_radius_m", "max_time_s", "obstacles", "sensing", "name", "world_files"
+}
 VEHICLE_KEYS = {"speed_m_s", "max_turn_rate_rad_s", "delay_s", "step_s", "tolerance_m"}
 OBSTACLE_KEYS = {
     "wall": {"type", "points", "inside"},
@@ -52,6 +56,7 @@ class Scenario:
     sensing: Sensing | None = None
     name: str = ""
     source: str = ""
+    origin: GeoOrigin | None = None  # the geodetic point at (0, 0), when world_files name one
 
     def world(self) -> KnownWorld:
         return KnownWorld(self.obstacles, cell_m=max(2.0 * self.limits.turn_radius_m, 1.0))
@@ -179,6 +184,8 @@ def parse_scenario(doc: Any, source: str = "<scenario>") -> Scenario:
     if not isinstance(raw_obs, Sequence) or isinstance(raw_obs, (str, bytes)):
         raise r.fail("obstacles", f"must be a list, got {type(raw_obs).__name__}")
     obstacles = tuple(parse_obstacle(r, o, f"obstacles[{i}]") for i, o in enumerate(raw_obs))
+    file_obstacles, origin = scenario_world_files(top.get("world_files"), source)  # GeoJSON / .plan (issue 5)
+    obstacles += file_obstacles
     sensing = None
     if "sensing" in top and top["sensing"] is not None:
         raise r.fail(
@@ -189,7 +196,9 @@ def parse_scenario(doc: Any, source: str = "<scenario>") -> Scenario:
     name = top.get("name", Path(source).stem)
     if not isinstance(name, str):
         raise r.fail("name", f"must be a string, got {name!r}")
-    sc = Scenario(limits, VehicleState(sx, sy, sth), (tx, ty), obstacles, arrival, max_time, sensing, name, source)
+    sc = Scenario(
+        limits, VehicleState(sx, sy, sth), (tx, ty), obstacles, arrival, max_time, sensing, name, source, origin
+    )
     validate_world(sc, r)
     return sc
 
