@@ -12,14 +12,17 @@ import csv
 import json
 import math
 import time
+from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
 
+import numpy as np
+
 from avoidd.scenario import Scenario
 from avoidd.supervisor.modes import Mode
 from avoidd.supervisor.supervisor import Supervisor
-from avoidd.vehicle import DelayLine, VehicleState
+from avoidd.vehicle import DelayLine, VehicleState, arc
 from avoidd.world import KnownWorld
 
 TRAJECTORY_HEADER = ("t", "x", "y", "theta", "mode", "omega_cmd")
@@ -77,22 +80,51 @@ class SimulationResult:
         }
 
 
-class _Clearance:
-    """d(vehicle, real obstacles) per step, through the spatial index, with a cached neighbourhood."""
+def path_clearance_m(world: KnownWorld, xs: np.ndarray, ys: np.ndarray) -> float:
+    """min over samples and obstacles of d_Q(sample), vectorised per obstacle over the samples near it."""
+    best = math.inf
+    if len(xs) == 0:
+        return best
+    for o in world.obstacles:
+        b = o.bounds
+        if all(math.isfinite(v) for v in b):
+            # Only samples that could beat the best so far need the exact distance.
+            margin = best if math.isfinite(best) else math.inf
+            near = (xs >= b[0] - margin) & (xs <= b[2] + margin) & (ys >= b[1] - margin) & (ys <= b[3] + margin)
+            if not near.any():
+                gx = np.maximum(np.maximum(b[0] - xs, xs - b[2]), 0.0)
+                gy = np.maximum(np.maximum(b[1] - ys, ys - b[3]), 0.0)
+                best = min(best, float(np.min(np.hypot(gx, gy))))  # a lower bound, never above the truth
+                continue
+            d = o.distances(xs[near], ys[near])
+        else:
+            d = o.distances(xs, ys)
+        best = min(best, float(np.min(d)))
+    return best
 
-    def __init__(self, world: KnownWorld, radius_m: float) -> None:
-        self.world = world
-        self.radius = radius_m
-        self.center: tuple[float, float] | None = None
-        self.idx: tuple[int, ...] = ()
 
-    def __call__(self, x: float, y: float) -> float:
-        c = self.center
-        if c is None or math.hypot(x - c[0], y - c[1]) > 0.5 * self.radius:
-            self.center = (x, y)
-            self.idx = self.world.near(x, y, self.radius)
-        obs = self.world.obstacles
-        return min((obs[i].distance(x, y) for i in self.idx), default=math.inf)
+class _Plant:
+    """The simulated vehicle: eq. 3.22 integrated exactly, commands applied T_d after they are issued."""
+
+    def __init__(self, state: VehicleState, speed_m_s: float, delay_s: float, step_s: float) -> None:
+        self.state = state
+        self.speed = speed_m_s
+        self.line = DelayLine()
+        self.delay = delay_s
+        self.step = step_s
+        n = delay_s / step_s
+        self.ticks = int(round(n)) if abs(n - round(n)) < 1e-9 else -1  # delay as whole ticks, if it is
+        self.queue: deque[float] = deque([0.0] * max(self.ticks, 0))
+
+    def advance(self, t_s: float, omega_cmd_rad_s: float) -> VehicleState:
+        """Issue omega_cmd at t and fly to t + tau."""
+        if self.ticks >= 0:
+            self.queue.append(omega_cmd_rad_s)
+            self.state = arc(self.state, self.queue.popleft(), self.step, self.speed)
+        else:
+            self.line = self.line.issue(t_s, omega_cmd_rad_s, self.delay)
+            self.state, self.line = self.line.advance(self.state, t_s, t_s + self.step, self.speed)
+        return self.state
 
 
 class Knowledge(Protocol):
@@ -120,55 +152,52 @@ def simulate(
     world = scenario.world()
     known = knowledge.initial_world(scenario.start) if knowledge is not None else world
     sup = supervisor or Supervisor(known, lim, scenario.target)
-    tau, td, speed = lim.step_s, lim.delay_s, lim.speed_m_s
+    tau = lim.step_s
     n_max = int(math.floor(scenario.max_time_s / tau + 1e-9))
     state = scenario.start
-    plant = DelayLine()
+    plant = _Plant(state, lim.speed_m_s, lim.delay_s, tau)
     s = sup.initial_state()
-    clearance_of = _Clearance(world, 4.0 * lim.turn_radius_m)
     ts: list[float] = []
     xs: list[float] = []
     ys: list[float] = []
     ths: list[float] = []
     modes: list[Mode] = []
     cmds: list[float] = []
-    mode_time = {m.value: 0.0 for m in Mode}
     tx, ty = scenario.target
-    r_arr = scenario.arrival_radius_m
-    min_clear = math.inf
+    r2 = scenario.arrival_radius_m**2
     reached = False
-    transitions = 0
-    prev_mode = s.mode
+    step = sup.step
     t0 = time.perf_counter()
     for k in range(n_max + 1):
         t = k * tau
-        c = clearance_of(state.x_m, state.y_m)
-        if c < min_clear:
-            min_clear = c
         if knowledge is not None and k > 0:
             new_world = knowledge.update(state, t)
             if new_world is not None:
                 sup = sup.with_world(new_world)
+                step = sup.step
                 s = sup.forget_neighbourhood(s)
-        s, d = sup.step(s, state, t)
+        s, d = step(s, state, t)
         ts.append(t)
         xs.append(state.x_m)
         ys.append(state.y_m)
         ths.append(state.heading_rad)
         modes.append(d.mode)
         cmds.append(d.omega_cmd_rad_s)
-        if d.mode is not prev_mode:
-            transitions += 1
-            prev_mode = d.mode
-        if math.hypot(tx - state.x_m, ty - state.y_m) <= r_arr:
+        if (tx - state.x_m) ** 2 + (ty - state.y_m) ** 2 <= r2:
             reached = True
             break
         if k == n_max:
             break
-        mode_time[d.mode.value] += tau
-        plant = plant.issue(t, d.omega_cmd_rad_s, td)
-        state, plant = plant.advance(state, t, t + tau, speed)
+        state = plant.advance(t, d.omega_cmd_rad_s)
     wall = time.perf_counter() - t0
+    mode_time = {m.value: 0.0 for m in Mode}
+    transitions = 0
+    for i, m in enumerate(modes):
+        if i + 1 < len(modes):
+            mode_time[m.value] += tau
+        if i > 0 and m is not modes[i - 1]:
+            transitions += 1
+    min_clear = path_clearance_m(world, np.asarray(xs), np.asarray(ys))
     traj = Trajectory(tuple(ts), tuple(xs), tuple(ys), tuple(ths), tuple(modes), tuple(cmds))
     return SimulationResult(
         scenario,

@@ -23,10 +23,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import NamedTuple
 
 from avoidd.errors import InputError
 
 TWO_PI = 2.0 * math.pi
+_PI = math.pi
+_sin, _cos = math.sin, math.cos
 
 
 def wrap_angle(angle_rad: float) -> float:
@@ -74,9 +77,12 @@ class VehicleLimits:
         return self.speed_m_s / self.max_turn_rate_rad_s
 
 
-@dataclass(frozen=True, slots=True)
-class VehicleState:
-    """Position (x east, y north, metres) and heading (rad, counter-clockwise from east)."""
+class VehicleState(NamedTuple):
+    """Position (x east, y north, metres) and heading (rad, counter-clockwise from east).
+
+    A named tuple rather than a frozen dataclass: as immutable, and built
+    several times per tick, where a tuple is several times cheaper.
+    """
 
     x_m: float
     y_m: float
@@ -93,26 +99,44 @@ def arc(state: VehicleState, omega_rad_s: float, duration_s: float, speed_m_s: f
     x(t) = x0 + U/omega (sin(theta0 + omega t) - sin theta0),
     y(t) = y0 - U/omega (cos(theta0 + omega t) - cos theta0); a straight line when omega t ~ 0.
     """
-    th0 = state.heading_rad
+    x0, y0, th0 = state
     dth = omega_rad_s * duration_s
-    if abs(dth) < 1e-9:
+    if -1e-9 < dth < 1e-9:
         # Second-order expansion of the arc; exact to rounding for tiny turns.
         mid = th0 + 0.5 * dth
         dist = speed_m_s * duration_s
-        return VehicleState(state.x_m + dist * math.cos(mid), state.y_m + dist * math.sin(mid), wrap_angle(th0 + dth))
+        return VehicleState(x0 + dist * _cos(mid), y0 + dist * _sin(mid), (th0 + dth + _PI) % TWO_PI - _PI)
     th1 = th0 + dth
     k = speed_m_s / omega_rad_s
-    return VehicleState(
-        state.x_m + k * (math.sin(th1) - math.sin(th0)),
-        state.y_m - k * (math.cos(th1) - math.cos(th0)),
-        wrap_angle(th1),
-    )
+    return VehicleState(x0 + k * (_sin(th1) - _sin(th0)), y0 - k * (_cos(th1) - _cos(th0)), (th1 + _PI) % TWO_PI - _PI)
 
 
 def clamp_turn_rate(omega_rad_s: float, limits: VehicleLimits) -> float:
     """omega_cmd saturated to |omega_cmd| <= omega_max (eq. 3.22)."""
     w = limits.max_turn_rate_rad_s
     return w if omega_rad_s > w else -w if omega_rad_s < -w else omega_rad_s
+
+
+def predict(
+    state: VehicleState,
+    active_rad_s: float,
+    pending: tuple[tuple[float, float], ...],
+    t0_s: float,
+    t1_s: float,
+    speed_m_s: float,
+) -> VehicleState:
+    """The state at t1 from the state at t0, with `active` in effect and `pending` switching it (eq. 3.22)."""
+    t = t0_s
+    for t_eff, omega in pending:
+        if t_eff > t1_s:
+            break
+        if t_eff > t:
+            state = arc(state, active_rad_s, t_eff - t, speed_m_s)
+            t = t_eff
+        active_rad_s = omega
+    if t1_s > t:
+        state = arc(state, active_rad_s, t1_s - t, speed_m_s)
+    return state
 
 
 @dataclass(frozen=True, slots=True)
@@ -130,19 +154,16 @@ class DelayLine:
         """The line after a command issued at `now_s`, effective at now + T_d."""
         return replace(self, pending=self.pending + ((now_s + delay_s, omega_rad_s),))
 
+    def at(self, t_s: float) -> DelayLine:
+        """The line at time t: the commands in effect by then folded into the active one."""
+        pending = self.pending
+        i = 0
+        active = self.active_rad_s
+        while i < len(pending) and pending[i][0] <= t_s:
+            active = pending[i][1]
+            i += 1
+        return self if i == 0 else DelayLine(active, pending[i:])
+
     def advance(self, state: VehicleState, t0_s: float, t1_s: float, speed_m_s: float) -> tuple[VehicleState, DelayLine]:
         """Integrate eq. 3.22 exactly from t0 to t1, switching omega where a pending command takes effect."""
-        active = self.active_rad_s
-        pending = self.pending
-        t = t0_s
-        i = 0
-        while i < len(pending) and pending[i][0] <= t1_s:
-            t_eff, omega = pending[i]
-            if t_eff > t:
-                state = arc(state, active, t_eff - t, speed_m_s)
-                t = t_eff
-            active = omega
-            i += 1
-        if t1_s > t:
-            state = arc(state, active, t1_s - t, speed_m_s)
-        return state, DelayLine(active, pending[i:])
+        return predict(state, self.active_rad_s, self.pending, t0_s, t1_s, speed_m_s), self.at(t1_s)

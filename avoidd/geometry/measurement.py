@@ -22,45 +22,142 @@ def point_segment_distance(px: float, py: float, ax: float, ay: float, bx: float
     return math.hypot(px - (ax + t * dx), py - (ay + t * dy))
 
 
-class EdgeSet:
-    """The edges of a closed ring (or an open chain) as arrays, for fast nearest-edge queries."""
+CHUNK = 8  # edges per chunk of the bounding-box hierarchy
 
-    __slots__ = ("ax", "ay", "dx", "dy", "inv_len2", "count")
+
+class EdgeSet:
+    """The edges of a closed ring (or an open chain), for fast nearest-edge queries from one point.
+
+    Small sets are scanned in plain Python (faster than NumPy below a few
+    dozen edges); large ones are cut into chunks of `CHUNK` edges with a
+    bounding box each, and only chunks whose box is nearer than the best edge
+    found so far are scanned. `distances` answers many points at once.
+    """
+
+    __slots__ = ("edges", "count", "_chunks", "_cb", "_arrays")
 
     def __init__(self, xs: FloatArray, ys: FloatArray, closed: bool) -> None:
+        xl = [float(v) for v in xs]
+        yl = [float(v) for v in ys]
         if closed:
-            bx, by = np.roll(xs, -1), np.roll(ys, -1)
-            ax, ay = xs, ys
+            bx, by = xl[1:] + xl[:1], yl[1:] + yl[:1]
+            ax, ay = xl, yl
         else:
-            ax, ay, bx, by = xs[:-1], ys[:-1], xs[1:], ys[1:]
-        self.ax = np.ascontiguousarray(ax, dtype=np.float64)
-        self.ay = np.ascontiguousarray(ay, dtype=np.float64)
-        self.dx = np.ascontiguousarray(bx - ax, dtype=np.float64)
-        self.dy = np.ascontiguousarray(by - ay, dtype=np.float64)
-        len2 = self.dx * self.dx + self.dy * self.dy
-        with np.errstate(divide="ignore"):
-            self.inv_len2 = np.where(len2 > 0.0, 1.0 / np.where(len2 > 0.0, len2, 1.0), 0.0)
-        self.count = int(self.ax.shape[0])
+            ax, ay, bx, by = xl[:-1], yl[:-1], xl[1:], yl[1:]
+        edges = []
+        for x0, y0, x1, y1 in zip(ax, ay, bx, by, strict=True):
+            dx, dy = x1 - x0, y1 - y0
+            den = dx * dx + dy * dy
+            edges.append((x0, y0, dx, dy, 1.0 / den if den > 0.0 else 0.0))
+        self.edges = tuple(edges)
+        self.count = len(edges)
+        self._chunks = tuple(self.edges[i : i + CHUNK] for i in range(0, self.count, CHUNK))
+        boxes = []
+        for ch in self._chunks:
+            xs_c = [e[0] for e in ch] + [e[0] + e[2] for e in ch]
+            ys_c = [e[1] for e in ch] + [e[1] + e[3] for e in ch]
+            boxes.append((min(xs_c), min(ys_c), max(xs_c), max(ys_c)))
+        self._cb = np.array(boxes, dtype=np.float64).T.copy() if boxes else np.zeros((4, 0))
+        self._arrays = (
+            np.array(ax, dtype=np.float64),
+            np.array(ay, dtype=np.float64),
+            np.array([e[2] for e in edges], dtype=np.float64),
+            np.array([e[3] for e in edges], dtype=np.float64),
+            np.array([e[4] for e in edges], dtype=np.float64),
+        )
+
+    @staticmethod
+    def _scan(edges: tuple[tuple[float, float, float, float, float], ...], px: float, py: float, best: float) -> float:
+        """min(best, min over `edges` of |P - closest point|^2)."""
+        for ax, ay, dx, dy, il in edges:
+            rx = px - ax
+            ry = py - ay
+            t = (rx * dx + ry * dy) * il
+            if t < 0.0:
+                t = 0.0
+            elif t > 1.0:
+                t = 1.0
+            ex = rx - t * dx
+            ey = ry - t * dy
+            d = ex * ex + ey * ey
+            if d < best:
+                best = d
+        return best
+
+    def distance(self, px: float, py: float) -> float:
+        """min over edges of d(P, edge)."""
+        if self.count <= 4 * CHUNK:
+            return math.sqrt(self._scan(self.edges, px, py, math.inf))
+        cb = self._cb
+        gx = np.maximum(np.maximum(cb[0] - px, px - cb[2]), 0.0)
+        gy = np.maximum(np.maximum(cb[1] - py, py - cb[3]), 0.0)
+        lower = gx * gx + gy * gy
+        order = np.argsort(lower)
+        best = math.inf
+        chunks = self._chunks
+        for k in order.tolist():
+            if lower[k] >= best:
+                break
+            best = self._scan(chunks[k], px, py, best)
+        return math.sqrt(best)
+
+    @staticmethod
+    def _cross(edges: tuple[tuple[float, float, float, float, float], ...], px: float, py: float) -> int:
+        n = 0
+        for ax, ay, dx, dy, _ in edges:
+            by = ay + dy
+            if (ay > py) != (by > py) and px < ax + dx * (py - ay) / dy:
+                n += 1
+        return n
+
+    def encloses(self, px: float, py: float) -> bool:
+        """Even-odd test of P against the closed ring these edges form (boundary points either way)."""
+        if self.count <= 4 * CHUNK:
+            return self._cross(self.edges, px, py) % 2 == 1
+        cb = self._cb
+        hit = np.flatnonzero((cb[1] <= py) & (cb[3] >= py) & (cb[2] > px))
+        chunks = self._chunks
+        return sum(self._cross(chunks[k], px, py) for k in hit.tolist()) % 2 == 1
 
     def nearest(self, px: float, py: float) -> tuple[float, float, float, int]:
         """(distance, closest x, closest y, edge index) from P to the nearest edge."""
-        rx = px - self.ax
-        ry = py - self.ay
-        t = np.clip((rx * self.dx + ry * self.dy) * self.inv_len2, 0.0, 1.0)
-        qx = self.ax + t * self.dx
-        qy = self.ay + t * self.dy
+        ax, ay, dx, dy, il = self._arrays
+        t = np.clip(((px - ax) * dx + (py - ay) * dy) * il, 0.0, 1.0)
+        qx = ax + t * dx
+        qy = ay + t * dy
         d2 = (px - qx) ** 2 + (py - qy) ** 2
         i = int(np.argmin(d2))
         return math.sqrt(float(d2[i])), float(qx[i]), float(qy[i]), i
 
-    def distance(self, px: float, py: float) -> float:
-        """min over edges of d(P, edge)."""
-        rx = px - self.ax
-        ry = py - self.ay
-        t = np.clip((rx * self.dx + ry * self.dy) * self.inv_len2, 0.0, 1.0)
-        ex = rx - t * self.dx
-        ey = ry - t * self.dy
-        return math.sqrt(float(np.min(ex * ex + ey * ey)))
+    def distances(self, xs: FloatArray, ys: FloatArray) -> FloatArray:
+        """min over edges of d(P_k, edge) for every point P_k (vectorised, in blocks)."""
+        ax, ay, dx, dy, il = self._arrays
+        out = np.empty(len(xs))
+        block = max(1, 200_000 // max(self.count, 1))
+        for i in range(0, len(xs), block):
+            px = xs[i : i + block, None]
+            py = ys[i : i + block, None]
+            t = np.clip(((px - ax) * dx + (py - ay) * dy) * il, 0.0, 1.0)
+            ex = px - ax - t * dx
+            ey = py - ay - t * dy
+            out[i : i + block] = np.sqrt(np.min(ex * ex + ey * ey, axis=1))
+        return out
+
+
+def rings_contain(xs: FloatArray, ys: FloatArray, pxs: FloatArray, pys: FloatArray) -> NDArray[np.bool_]:
+    """Even-odd point-in-ring test for many points at once."""
+    xj = np.roll(xs, 1)
+    yj = np.roll(ys, 1)
+    out = np.zeros(len(pxs), dtype=bool)
+    block = max(1, 200_000 // max(len(xs), 1))
+    for i in range(0, len(pxs), block):
+        px = pxs[i : i + block, None]
+        py = pys[i : i + block, None]
+        crosses = (ys > py) != (yj > py)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x_at = (xj - xs) * (py - ys) / (yj - ys) + xs
+        out[i : i + block] = (np.count_nonzero(crosses & (px < x_at), axis=1) % 2).astype(bool)
+    return out
 
 
 def ring_contains(xs: FloatArray, ys: FloatArray, px: float, py: float) -> bool:

@@ -32,7 +32,7 @@ from shapely.geometry import LineString, Point, Polygon as ShapelyPolygon
 from shapely.geometry.base import BaseGeometry
 
 from avoidd.errors import GeometryError
-from avoidd.geometry.measurement import EdgeSet, FloatArray, ring_contains, signed_area
+from avoidd.geometry.measurement import EdgeSet, FloatArray, rings_contain, signed_area
 from avoidd.geometry.partition import convex_partition, cross
 from avoidd.geometry.spline import ClosestPoint, CubicSegment, newton
 
@@ -51,6 +51,8 @@ class Obstacle(Protocol):
     def nearest(self, x: float, y: float) -> tuple[float, float, float]: ...
 
     def contains(self, x: float, y: float) -> bool: ...
+
+    def distances(self, xs: FloatArray, ys: FloatArray) -> FloatArray: ...
 
     def shape(self, extent_m: float = WALL_EXTENT_M) -> BaseGeometry: ...
 
@@ -106,6 +108,9 @@ class Wall:
         d = -self.depth(x, y)
         return d if d > 0.0 else 0.0
 
+    def distances(self, xs: FloatArray, ys: FloatArray) -> FloatArray:
+        return np.maximum(-((xs - self.v0[0]) * self.normal[0] + (ys - self.v0[1]) * self.normal[1]), 0.0)
+
     def nearest(self, x: float, y: float) -> tuple[float, float, float]:
         dep = self.depth(x, y)
         if dep >= 0.0:
@@ -148,14 +153,16 @@ def _clean_ring(points: Sequence[Sequence[float]], what: str) -> list[tuple[floa
         dedup.pop()
     if len(dedup) < 3:
         raise GeometryError(f"{what} needs at least 3 distinct vertices, got {len(dedup)}")
+    xs = np.array([p[0] for p in dedup])
+    ys = np.array([p[1] for p in dedup])
+    scale = max(1.0, max(abs(c) for p in dedup for c in p))
+    if all(abs(cross(dedup[0], dedup[1], p)) <= 1e-12 * scale * scale for p in dedup[2:]):
+        raise GeometryError(f"{what} has zero area (all its vertices lie on one line)")
     ring = LineString(dedup + [dedup[0]])
     if not ring.is_simple:
         raise GeometryError(f"{what} is self-intersecting")
-    xs = np.array([p[0] for p in dedup])
-    ys = np.array([p[1] for p in dedup])
     if signed_area(xs, ys) < 0.0:
         dedup.reverse()
-    scale = max(1.0, max(abs(c) for p in dedup for c in p))
     out = list(dedup)
     changed = True
     while changed and len(out) > 3:
@@ -189,9 +196,9 @@ class Polygon:
     _xs: FloatArray = field(init=False, repr=False, compare=False)
     _ys: FloatArray = field(init=False, repr=False, compare=False)
     _bounds: tuple[float, float, float, float] = field(init=False, repr=False, compare=False)
-    _piece_planes: tuple[FloatArray, FloatArray, FloatArray, FloatArray, list[int]] = field(
-        init=False, repr=False, compare=False
-    )
+    _piece_planes: tuple[
+        tuple[tuple[float, float, float, float], tuple[tuple[float, float, float, float], ...]], ...
+    ] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         ring = _clean_ring(self.points, "polygon")
@@ -204,20 +211,18 @@ class Polygon:
         object.__setattr__(self, "_bounds", (float(xs.min()), float(ys.min()), float(xs.max()), float(ys.max())))
         pieces = tuple(tuple(p) for p in convex_partition(ring))
         object.__setattr__(self, "pieces", pieces)
-        # Outward half planes of every piece, stacked, for condition 2 on all pieces at once.
-        ax, ay, nx, ny, starts = [], [], [], [], []
+        # Per piece: its box and its outward half planes (x0, y0, nx, ny), for condition 2.
+        planes = []
         for piece in pieces:
-            starts.append(len(ax))
+            hp = []
             for i, (x0, y0) in enumerate(piece):
                 x1, y1 = piece[(i + 1) % len(piece)]
                 ln = math.hypot(x1 - x0, y1 - y0)
-                ax.append(x0)
-                ay.append(y0)
-                nx.append((y1 - y0) / ln)  # outward normal of a counter-clockwise ring
-                ny.append(-(x1 - x0) / ln)
-        object.__setattr__(
-            self, "_piece_planes", (np.array(ax), np.array(ay), np.array(nx), np.array(ny), starts)
-        )
+                hp.append((x0, y0, (y1 - y0) / ln, -(x1 - x0) / ln))  # outward normal of a CCW ring
+            pxs = [p[0] for p in piece]
+            pys = [p[1] for p in piece]
+            planes.append(((min(pxs), min(pys), max(pxs), max(pys)), tuple(hp)))
+        object.__setattr__(self, "_piece_planes", tuple(planes))
 
     @property
     def convex(self) -> bool:
@@ -229,15 +234,27 @@ class Polygon:
 
     def contains(self, x: float, y: float) -> bool:
         """Remark 1: inside the polygon iff inside one convex piece (condition 2, case i or ii)."""
-        ax, ay, nx, ny, starts = self._piece_planes
-        vals = (x - ax) * nx + (y - ay) * ny
-        return bool(np.any(np.maximum.reduceat(vals, starts) <= 0.0))
+        for (x0, y0, x1, y1), planes in self._piece_planes:
+            if x < x0 or x > x1 or y < y0 or y > y1:
+                continue
+            for ax, ay, nx, ny in planes:
+                if (x - ax) * nx + (y - ay) * ny > 0.0:
+                    break
+            else:
+                return True
+        return False
 
     def distance(self, x: float, y: float) -> float:
         b = self._bounds
         if b[0] <= x <= b[2] and b[1] <= y <= b[3] and self.contains(x, y):
             return 0.0
         return self._edges.distance(x, y)
+
+    def distances(self, xs: FloatArray, ys: FloatArray) -> FloatArray:
+        """d_Q at many points (vectorised): 0 inside, else the nearest edge."""
+        d = self._edges.distances(xs, ys)
+        d[rings_contain(self._xs, self._ys, xs, ys)] = 0.0
+        return d
 
     def nearest(self, x: float, y: float) -> tuple[float, float, float]:
         if self.contains(x, y):
@@ -326,6 +343,9 @@ class Circle:
         d = math.hypot(x - self.center[0], y - self.center[1]) - self.radius
         return d if d > 0.0 else 0.0
 
+    def distances(self, xs: FloatArray, ys: FloatArray) -> FloatArray:
+        return np.maximum(np.hypot(xs - self.center[0], ys - self.center[1]) - self.radius, 0.0)
+
     def nearest(self, x: float, y: float) -> tuple[float, float, float]:
         cx, cy = self.center
         r = math.hypot(x - cx, y - cy)
@@ -347,7 +367,7 @@ class Circle:
         )
 
 
-SPLINE_ERROR_M = 0.05  # the largest distance between a spline and the polyline it is tested on
+SPLINE_ERROR_M = 0.25  # the largest distance between a spline and the polyline it is tested on
 
 
 @dataclass(frozen=True)
@@ -430,14 +450,21 @@ class Spline:
         if not self.closed:
             return False
         b = self._bounds
-        return b[0] <= x <= b[2] and b[1] <= y <= b[3] and ring_contains(self._xs, self._ys, x, y)
+        return b[0] <= x <= b[2] and b[1] <= y <= b[3] and self._edges.encloses(x, y)
 
     def distance(self, x: float, y: float) -> float:
-        """A lower bound on d_S(P), exact to within `error_m` (0 inside a closed set)."""
+        """A lower bound on d_S(P): the polyline distance less `error_m`, so within 2 error_m (0 inside a closed set)."""
         if self.contains(x, y):
             return 0.0
         d = self._edges.distance(x, y) - self.error_m
         return d if d > 0.0 else 0.0
+
+    def distances(self, xs: FloatArray, ys: FloatArray) -> FloatArray:
+        """The lower bound of `distance` at many points (vectorised)."""
+        d = np.maximum(self._edges.distances(xs, ys) - self.error_m, 0.0)
+        if self.closed:
+            d[rings_contain(self._xs, self._ys, xs, ys)] = 0.0
+        return d
 
     def closest_point(self, x: float, y: float) -> ClosestPoint:
         """Section 5.2.1 on every segment near P: the closest point on the curve.
@@ -455,13 +482,23 @@ class Spline:
         seg = self.segments[j]
         lo, hi = max(0.0, s0 - (s1 - s0)), min(1.0, s1 + (s1 - s0))
         s_star, ok = newton(seg, x, y, 0.5 * (s0 + s1), lo, hi)
-        if ok:
+        interior = lo < s_star < hi or s_star in (0.0, 1.0) and not self._joins(j, s_star)
+        if ok and interior:
             px, py = seg.point(s_star)
             d = math.hypot(px - x, py - y)
             if d <= poly_d + self.error_m + 1e-9:
                 return ClosestPoint(s_star, px, py, d, False)
-        cands = [sg.closest_point(x, y) for sg in self.segments]
-        return min(cands, key=lambda c: c.distance)
+        # Newton stopped at the edge of its bracket or failed: the thesis' full method
+        # on this segment and its neighbours.
+        n = len(self.segments)
+        near = {j, (j - 1) % n, (j + 1) % n} if self.closed else {max(j - 1, 0), j, min(j + 1, n - 1)}
+        return min((self.segments[i].closest_point(x, y) for i in sorted(near)), key=lambda c: c.distance)
+
+    def _joins(self, j: int, s: float) -> bool:
+        """Is parameter s of segment j a join with another segment (rather than an end of an open curve)?"""
+        if self.closed:
+            return True
+        return (s == 0.0 and j > 0) or (s == 1.0 and j < len(self.segments) - 1)
 
     def nearest(self, x: float, y: float) -> tuple[float, float, float]:
         if self.contains(x, y):

@@ -11,9 +11,12 @@ The events are computed by `avoidd.supervisor.guards` each tick:
   holds under the mission command, the other maneuver stays viable;
 * ``AVOID_LEFT`` / ``AVOID_RIGHT``: under the mission command both would
   fail, so the named maneuver, still viable, starts;
-* ``HOLD``: during a maneuver, the mission is not yet safe to resume;
-* ``RELEASE`` / ``RELEASE_CLEAR``: the maneuver ends (see the release rule in
-  `avoidd.supervisor.supervisor`), with or without collision risk.
+* ``HOLD``: during a maneuver, the mission is not yet safe to resume.
+
+A maneuver ends when the release rule of `avoidd.supervisor.supervisor`
+holds; the automaton then goes where the guards point under the mission
+command (``NO_RISK``, ``RISK``, ``LEFT_FAILS`` or ``RIGHT_FAILS``), in one
+step, so that no mode lasts a single tick on the way out.
 """
 
 from __future__ import annotations
@@ -46,8 +49,6 @@ class Event(str, Enum):
     AVOID_LEFT = "avoid_left"
     AVOID_RIGHT = "avoid_right"
     HOLD = "hold"
-    RELEASE = "release"
-    RELEASE_CLEAR = "release_clear"
 
 
 _WATCHING = {
@@ -59,6 +60,9 @@ _WATCHING = {
     Event.AVOID_RIGHT: Mode.AVOID_RIGHT,
 }
 
+# Where a maneuver that has been released goes: the watching modes, never straight into another maneuver.
+_RELEASED = {e: m for e, m in _WATCHING.items() if not m.avoiding}
+
 # mode -> event -> next mode. Read it as figure 5.4 with the exits the thesis leaves open.
 TRANSITIONS: Mapping[Mode, Mapping[Event, Mode]] = MappingProxyType(
     {
@@ -66,12 +70,8 @@ TRANSITIONS: Mapping[Mode, Mapping[Event, Mode]] = MappingProxyType(
         Mode.TEST: MappingProxyType(dict(_WATCHING)),
         Mode.FAIL_LEFT: MappingProxyType(dict(_WATCHING)),
         Mode.FAIL_RIGHT: MappingProxyType(dict(_WATCHING)),
-        Mode.AVOID_LEFT: MappingProxyType(
-            {Event.HOLD: Mode.AVOID_LEFT, Event.RELEASE: Mode.TEST, Event.RELEASE_CLEAR: Mode.STANDBY}
-        ),
-        Mode.AVOID_RIGHT: MappingProxyType(
-            {Event.HOLD: Mode.AVOID_RIGHT, Event.RELEASE: Mode.TEST, Event.RELEASE_CLEAR: Mode.STANDBY}
-        ),
+        Mode.AVOID_LEFT: MappingProxyType({Event.HOLD: Mode.AVOID_LEFT, **_RELEASED}),
+        Mode.AVOID_RIGHT: MappingProxyType({Event.HOLD: Mode.AVOID_RIGHT, **_RELEASED}),
     }
 )
 

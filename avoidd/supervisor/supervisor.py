@@ -44,10 +44,13 @@ from dataclasses import dataclass, field, replace
 from avoidd.supervisor.guards import NO_OBSTACLE_M, center, clearance, collision_risk
 from avoidd.supervisor.mission import point_and_go
 from avoidd.supervisor.modes import Event, Mode, next_mode
-from avoidd.vehicle import DelayLine, VehicleLimits, VehicleState, arc
+from avoidd.vehicle import DelayLine, VehicleLimits, VehicleState, arc, predict
 from avoidd.world import KnownWorld
 
 BISECTION_STEPS = 8
+# A maneuver counts as viable when its clearance exceeds this (not merely 0), so that a
+# full turn, which keeps the same circle up to rounding, stays viable after rounding too.
+VIABLE_M = 1e-6
 
 
 @dataclass(frozen=True, slots=True)
@@ -94,23 +97,35 @@ class Supervisor:
     release_margin_m: float | None = None
     hysteresis_m: float | None = None
     release_check_period_s: float = 0.25
+    _k: _Constants = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        lim = self.limits
+        rc = lim.turn_radius_m
+        release = lim.tolerance_m if self.release_margin_m is None else self.release_margin_m
+        object.__setattr__(
+            self,
+            "_k",
+            _Constants(
+                rc=rc,
+                radius=rc + lim.tolerance_m,
+                reach=2.0 * rc + lim.tolerance_m + lim.speed_m_s * (lim.delay_s + 2.0 * lim.step_s),
+                release=release,
+                hysteresis=lim.speed_m_s * lim.step_s if self.hysteresis_m is None else self.hysteresis_m,
+                horizon=release + 4.0 * lim.speed_m_s * lim.step_s,
+                hood_radius=5.0 * rc + 2.0 * rc + lim.tolerance_m + lim.speed_m_s * (lim.delay_s + 2.0 * lim.step_s),
+            ),
+        )
 
     @property
     def radius_m(self) -> float:
         """r_c + eps: a maneuver is viable when its centre is farther than this from every obstacle."""
-        return self.limits.turn_radius_m + self.limits.tolerance_m
+        return self._k.radius
 
     @property
     def reach_m(self) -> float:
         """How far a maneuver from the next effect state can reach from the vehicle now."""
-        lim = self.limits
-        return 2.0 * lim.turn_radius_m + lim.tolerance_m + lim.speed_m_s * (lim.delay_s + 2.0 * lim.step_s)
-
-    def _release_margin(self) -> float:
-        return self.limits.tolerance_m if self.release_margin_m is None else self.release_margin_m
-
-    def _hysteresis(self) -> float:
-        return self.limits.speed_m_s * self.limits.step_s if self.hysteresis_m is None else self.hysteresis_m
+        return self._k.reach
 
     def initial_state(self) -> SupervisorState:
         return SupervisorState()
@@ -124,45 +139,55 @@ class Supervisor:
         """Memory without the cached neighbourhood (its indices refer to the old world)."""
         return replace(s, hood_center=None, hood=())
 
-    def _hood(self, s: SupervisorState, x: float, y: float) -> SupervisorState:
-        """The obstacles within 4 r_c + r_c of a centre, refreshed when the vehicle strays r_c from it."""
-        rc = self.limits.turn_radius_m
-        c = s.hood_center
-        if c is not None and math.hypot(x - c[0], y - c[1]) <= rc:
-            return s
-        return replace(s, hood_center=(x, y), hood=self.world.near(x, y, 5.0 * rc + self.reach_m))
-
     def side_clearance(self, state: VehicleState, side: int, hood: tuple[int, ...], horizon_m: float) -> float:
-        """Clearance of the left (+1) or right (-1) maneuver from `state`."""
-        cx, cy = center(state, self.limits.turn_radius_m, side)
-        return clearance(self.world, hood, cx, cy, self.radius_m, horizon_m)
+        """Clearance of the left (+1) or right (-1) maneuver from `state` (> 0: viable)."""
+        cx, cy = center(state, self._k.rc, side)
+        return clearance(self.world, hood, cx, cy, self._k.radius, horizon_m)
 
     def step(self, s: SupervisorState, measured: VehicleState, t_s: float) -> tuple[SupervisorState, Decision]:
         """One tick: (memory, state measured at t) -> (memory, decision with omega_cmd and mode)."""
         lim = self.limits
-        tau, w = lim.step_s, lim.max_turn_rate_rad_s
-        eff, line_now = s.line.advance(measured, t_s, t_s + lim.delay_s, lim.speed_m_s)
-        line = DelayLine(*_fold(s.line, t_s))
-        s = self._hood(s, eff.x_m, eff.y_m)
-        hood = s.hood
+        k = self._k
+        tau, speed = lim.step_s, lim.speed_m_s
+        line = s.line.at(t_s)
+        eff = predict(measured, line.active_rad_s, line.pending, t_s, t_s + lim.delay_s, speed)
+        hood_center, hood = s.hood_center, s.hood
+        if hood_center is None or math.hypot(eff.x_m - hood_center[0], eff.y_m - hood_center[1]) > k.rc:
+            hood_center, hood = (eff.x_m, eff.y_m), self.world.near(eff.x_m, eff.y_m, k.hood_radius)
         u_m = point_and_go(eff, self.target, lim)
-        plus = arc(eff, u_m, tau, lim.speed_m_s)
-        horizon = self._release_margin() + 4.0 * lim.speed_m_s * tau
+        horizon = k.horizon
+        next_check = s.next_release_check_s
         degraded = False
+        mode = s.mode
 
-        if not s.mode.avoiding:
-            risk = collision_risk(self.world, hood, eff, lim.turn_radius_m, self.reach_m)
-            if not risk:
+        released = False
+        if mode.avoiding:
+            side = 1 if mode is Mode.AVOID_LEFT else -1
+            plus = arc(eff, u_m, tau, speed)
+            c_m = self.side_clearance(plus, side, hood, horizon)
+            event = Event.HOLD
+            if c_m <= VIABLE_M:
+                cmd, clr = self._skirt(eff, u_m, side, hood, horizon)
+                degraded = clr <= 0.0
+            else:
+                cmd, clr = u_m, c_m
+                if c_m > k.release and t_s >= next_check:
+                    if self._rollout_clear(plus, side):
+                        released = True  # the maneuver ends: the guards below say where to
+                    else:
+                        next_check = t_s + self.release_check_period_s
+        if released or not mode.avoiding:
+            if not hood or not collision_risk(self.world, hood, eff, k.rc, k.reach):
                 event, cmd, clr = Event.NO_RISK, u_m, NO_OBSTACLE_M
             else:
+                plus = arc(eff, u_m, tau, speed)
                 cl = self.side_clearance(plus, 1, hood, horizon)
                 cr = self.side_clearance(plus, -1, hood, horizon)
-                if cl > 0.0 or cr > 0.0:
-                    h = self._hysteresis()
-                    lfail = cl <= 0.0 or (s.mode is Mode.FAIL_LEFT and cl <= h)
-                    rfail = cr <= 0.0 or (s.mode is Mode.FAIL_RIGHT and cr <= h)
+                if cl > VIABLE_M or cr > VIABLE_M:
+                    lfail = cl <= VIABLE_M or (mode is Mode.FAIL_LEFT and cl <= k.hysteresis)
+                    rfail = cr <= VIABLE_M or (mode is Mode.FAIL_RIGHT and cr <= k.hysteresis)
                     if lfail and rfail:
-                        event = Event.LEFT_FAILS if cl <= 0.0 else Event.RIGHT_FAILS
+                        event = Event.LEFT_FAILS if cl <= VIABLE_M else Event.RIGHT_FAILS
                     elif lfail:
                         event = Event.LEFT_FAILS
                     elif rfail:
@@ -170,39 +195,24 @@ class Supervisor:
                     else:
                         event = Event.RISK
                     cmd, clr = u_m, max(cl, cr)
-                else:
+                else:  # both fail under the mission (never after a release: its side stays viable)
                     el = self.side_clearance(eff, 1, hood, horizon)
                     er = self.side_clearance(eff, -1, hood, horizon)
                     side = 1 if el >= er else -1
                     degraded = max(el, er) <= 0.0
                     event = Event.AVOID_LEFT if side > 0 else Event.AVOID_RIGHT
                     cmd, clr = self._skirt(eff, u_m, side, hood, horizon)
-        else:
-            side = 1 if s.mode is Mode.AVOID_LEFT else -1
-            c_m = self.side_clearance(plus, side, hood, horizon)
-            if c_m > 0.0:
-                cmd, clr = u_m, c_m
-                event = Event.HOLD
-                if c_m > self._release_margin() and t_s >= s.next_release_check_s:
-                    if self._rollout_clear(plus, side):
-                        risk = collision_risk(self.world, hood, plus, lim.turn_radius_m, self.reach_m)
-                        event = Event.RELEASE if risk else Event.RELEASE_CLEAR
-                    else:
-                        s = replace(s, next_release_check_s=t_s + self.release_check_period_s)
-            else:
-                event = Event.HOLD
-                cmd, clr = self._skirt(eff, u_m, side, hood, horizon)
-                degraded = clr <= 0.0
 
-        mode = next_mode(s.mode, event)
-        s = replace(
-            s,
-            mode=mode,
-            line=line.issue(t_s, cmd, lim.delay_s),
-            degraded_ticks=s.degraded_ticks + (1 if degraded else 0),
+        new_mode = next_mode(mode, event)
+        s = SupervisorState(
+            new_mode,
+            DelayLine(line.active_rad_s, line.pending + ((t_s + lim.delay_s, cmd),)),
+            hood_center,
+            hood,
+            next_check,
+            s.degraded_ticks + 1 if degraded else s.degraded_ticks,
         )
-        del line_now, w
-        return s, Decision(cmd, mode, event, u_m, eff, clr, degraded)
+        return s, Decision(cmd, new_mode, event, u_m, eff, clr, degraded)
 
     def _skirt(
         self, eff: VehicleState, u_m: float, side: int, hood: tuple[int, ...], horizon_m: float
@@ -214,13 +224,14 @@ class Supervisor:
         ever returns a rate it has tested.
         """
         lim = self.limits
+        tau, speed = lim.step_s, lim.speed_m_s
         good = side * lim.max_turn_rate_rad_s
-        good_c = self.side_clearance(arc(eff, good, lim.step_s, lim.speed_m_s), side, hood, horizon_m)
+        good_c = self.side_clearance(arc(eff, good, tau, speed), side, hood, horizon_m)
         bad = u_m
         for _ in range(BISECTION_STEPS):
             mid = 0.5 * (good + bad)
-            c = self.side_clearance(arc(eff, mid, lim.step_s, lim.speed_m_s), side, hood, horizon_m)
-            if c > 0.0:
+            c = self.side_clearance(arc(eff, mid, tau, speed), side, hood, horizon_m)
+            if c > VIABLE_M:
                 good, good_c = mid, c
             else:
                 bad = mid
@@ -233,11 +244,11 @@ class Supervisor:
         horizon_s = math.pi / lim.max_turn_rate_rad_s + 2.0 * rc / lim.speed_m_s
         dt = max(lim.step_s, min(0.1, 20.0 * lim.step_s))
         span = lim.speed_m_s * horizon_s
-        hood = self.world.near(start.x_m, start.y_m, span + 2.0 * rc + self.radius_m)
+        hood = self.world.near(start.x_m, start.y_m, span + 2.0 * rc + self._k.radius)
         state = start
         t = 0.0
         while t < horizon_s:
-            if self.side_clearance(state, side, hood, 0.0) <= 0.0:
+            if self.side_clearance(state, side, hood, 0.0) <= VIABLE_M:
                 return False
             if math.hypot(self.target[0] - state.x_m, self.target[1] - state.y_m) <= lim.speed_m_s * dt:
                 return True
@@ -246,12 +257,14 @@ class Supervisor:
         return True
 
 
-def _fold(line: DelayLine, t_s: float) -> tuple[float, tuple[tuple[float, float], ...]]:
-    """The delay line at time t: commands that took effect by t folded into the active one."""
-    active = line.active_rad_s
-    pending = line.pending
-    i = 0
-    while i < len(pending) and pending[i][0] <= t_s:
-        active = pending[i][1]
-        i += 1
-    return active, pending[i:]
+@dataclass(frozen=True, slots=True)
+class _Constants:
+    """Derived once per supervisor: r_c, r_c + eps, the reach, the release and hysteresis margins."""
+
+    rc: float
+    radius: float
+    reach: float
+    release: float
+    hysteresis: float
+    horizon: float
+    hood_radius: float

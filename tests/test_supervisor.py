@@ -1,0 +1,152 @@
+"""The supervisor in closed loop: safety checked independently, progress, no chattering, the API."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import shapely
+from shapely.geometry import Point
+
+from avoidd import KnownWorld, Mode, Supervisor, VehicleState, parse_scenario, simulate
+from avoidd.simulate import SimulationResult
+from avoidd.supervisor.modes import Event
+from tests.common import COPTER, THESIS
+from tests.swept import assert_no_collision
+
+
+def vehicle_doc(lim):  # type: ignore[no-untyped-def]
+    return {
+        "speed_m_s": lim.speed_m_s,
+        "max_turn_rate_rad_s": lim.max_turn_rate_rad_s,
+        "delay_s": lim.delay_s,
+        "step_s": lim.step_s,
+        "tolerance_m": "auto",
+    }
+
+
+def head_on(obstacle: dict, lim=THESIS, gap_rc: float = 5.0, behind_rc: float = 3.0):  # type: ignore[no-untyped-def]
+    """Start heading straight at an obstacle centred on the x axis, the target right behind it."""
+    rc = lim.turn_radius_m
+    doc = {
+        "vehicle": vehicle_doc(lim),
+        "start": [-gap_rc * rc, 0.0, 0.0],
+        "target": [behind_rc * rc, 0.0],
+        "arrival_radius_m": 0.1 * rc,
+        "max_time_s": 200.0 * rc / lim.speed_m_s,
+        "obstacles": [obstacle],
+    }
+    return parse_scenario(doc, "<head-on>")
+
+
+def scaled(points, k):  # type: ignore[no-untyped-def]
+    return [[k * x, k * y] for x, y in points]
+
+
+def shapes(rc: float) -> dict[str, dict]:
+    star = [
+        [(1.0 if i % 2 == 0 else 0.45) * rc * math.cos(math.pi * i / 5 + 0.3), (1.0 if i % 2 == 0 else 0.45) * rc * math.sin(math.pi * i / 5 + 0.3)]
+        for i in range(10)
+    ]
+    return {
+        "circle": {"type": "circle", "center": [0.0, 0.0], "radius": 0.8 * rc},
+        "square": {"type": "polygon", "points": scaled([[-1, -1], [1, -1], [1, 1], [-1, 1]], 0.7 * rc)},
+        "u_facing": {"type": "polygon", "points": scaled([[-1, -1.5], [1, -1.5], [1, 1.5], [-1, 1.5], [-1, 1], [0.5, 1], [0.5, -1], [-1, -1]], 0.8 * rc)},
+        "star": {"type": "polygon", "points": star},
+        "spline_disc": {"type": "spline", "closed": True, "segments": _circle_segments(0.0, 0.0, 0.8 * rc)},
+        "open_curve": {"type": "spline", "closed": False, "segments": [[[0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 2.0 * rc, -rc]]]},
+    }
+
+
+def _circle_segments(cx: float, cy: float, r: float, n: int = 8) -> list:
+    from tests.common import _bezier_to_power
+
+    out = []
+    k = 4.0 / 3.0 * math.tan(math.pi / (2 * n))
+    for i in range(n):
+        a0, a1 = 2 * math.pi * i / n, 2 * math.pi * (i + 1) / n
+        p0 = (cx + r * math.cos(a0), cy + r * math.sin(a0))
+        p3 = (cx + r * math.cos(a1), cy + r * math.sin(a1))
+        p1 = (p0[0] - k * r * math.sin(a0), p0[1] + k * r * math.cos(a0))
+        p2 = (p3[0] + k * r * math.sin(a1), p3[1] - k * r * math.cos(a1))
+        out.append([list(_bezier_to_power(p0[0], p1[0], p2[0], p3[0])), list(_bezier_to_power(p0[1], p1[1], p2[1], p3[1]))])
+    return out
+
+
+def flicker_count(result: SimulationResult, ticks: int = 2) -> int:
+    """How often a mode lasts `ticks` steps or fewer between two other modes (chattering)."""
+    runs: list[tuple[Mode, int]] = []
+    for m in result.trajectory.mode:
+        if runs and runs[-1][0] is m:
+            runs[-1] = (m, runs[-1][1] + 1)
+        else:
+            runs.append((m, 1))
+    return sum(1 for i in range(1, len(runs) - 1) if runs[i][1] <= ticks)
+
+
+def assert_invariant_independently(result: SimulationResult) -> None:
+    """At every effect state at least one maneuver circle is clear of every real obstacle (shapely)."""
+    sc = result.scenario
+    lim = sc.limits
+    rc = lim.turn_radius_m
+    lag = int(round(lim.delay_s / lim.step_s))
+    geoms = [o.shape(1e7) for o in sc.obstacles]
+    tree = shapely.STRtree(geoms)
+    tr = result.trajectory
+    for k in range(lag, len(tr), 7):
+        x, y, th = tr.x[k], tr.y[k], tr.theta[k]
+        ok = False
+        for side in (1, -1):
+            c = Point(x - side * rc * math.sin(th), y + side * rc * math.cos(th))
+            near = tree.query(c, predicate="dwithin", distance=rc)
+            if len(near) == 0:
+                ok = True
+                break
+        assert ok, f"no maneuver clear at t = {tr.t[k]:.2f} s"
+
+
+@pytest.mark.parametrize("lim", [THESIS, COPTER], ids=["aircraft", "copter"])
+@pytest.mark.parametrize("shape", sorted(shapes(1.0)))
+def test_head_on_with_target_right_behind(shape: str, lim) -> None:  # type: ignore[no-untyped-def]
+    sc = head_on(shapes(lim.turn_radius_m)[shape], lim)
+    result = simulate(sc)
+    assert result.reached, result.summary()
+    assert not result.collided
+    assert assert_no_collision(sc, result.trajectory) > 0.0
+    assert_invariant_independently(result)
+    straight_s = 8.0 * lim.turn_radius_m / lim.speed_m_s
+    # Around, not circling: well under a straight flight plus one full turn.
+    assert result.time_s < 1.5 * straight_s + 2 * math.pi / lim.max_turn_rate_rad_s
+    assert any(m.avoiding for m in result.trajectory.mode)
+    assert flicker_count(result) == 0
+    assert result.degraded_ticks == 0
+
+
+def test_step_api_gives_a_command_and_a_mode() -> None:
+    sc = head_on(shapes(THESIS.turn_radius_m)["circle"], THESIS, gap_rc=2.5)
+    sup = Supervisor(sc.world(), sc.limits, sc.target)
+    mem = sup.initial_state()
+    state = sc.start
+    seen: set[Mode] = set()
+    for k in range(600):
+        mem, d = sup.step(mem, state, k * THESIS.step_s)
+        seen.add(d.mode)
+        assert abs(d.omega_cmd_rad_s) <= THESIS.max_turn_rate_rad_s
+        state = d.effect_state  # fly as if the effect state were measured (no delay in this toy loop)
+    assert Mode.AVOID_LEFT in seen or Mode.AVOID_RIGHT in seen
+
+
+def test_standby_far_from_everything_flies_the_mission() -> None:
+    world = KnownWorld(())
+    sup = Supervisor(world, THESIS, (0.0, 10000.0))
+    _, d = sup.step(sup.initial_state(), VehicleState(0.0, 0.0, 0.0), 0.0)
+    assert d.mode is Mode.STANDBY and d.event is Event.NO_RISK
+    assert d.omega_cmd_rad_s == pytest.approx(THESIS.max_turn_rate_rad_s)  # target to the left: turn left
+
+
+def test_a_pending_command_is_accounted_for() -> None:
+    """The supervisor's effect state is where the vehicle will be when its command acts."""
+    sup = Supervisor(KnownWorld(()), THESIS, (1e6, 0.0))
+    mem = sup.initial_state()
+    mem, d0 = sup.step(mem, VehicleState(0.0, 0.0, 0.0), 0.0)
+    assert d0.effect_state.x_m == pytest.approx(THESIS.speed_m_s * THESIS.delay_s)
