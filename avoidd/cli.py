@@ -44,6 +44,17 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return worst
 
 
+def _cmd_replay(args: argparse.Namespace) -> int:
+    from avoidd.replay import run
+
+    names = ("speed_m_s", "max_turn_rate_rad_s", "delay_s", "step_s", "tolerance_m")
+    limits = {k: getattr(args, k) for k in names if getattr(args, k) is not None}
+    return run(
+        args.tlog, args.world, origin=args.origin, sysid=args.sysid, out=args.out, limits=limits,
+        quiet=args.quiet, plot=not args.no_plot, disarmed=args.disarmed,
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="avoidd", description="Collision-avoidance supervisor for fixed-speed vehicles (unicycle model).")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -52,6 +63,19 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--out", default="out", help="output directory (one subdirectory per scenario when several)")
     sim.add_argument("--no-plot", action="store_true", help="skip plot.png")
     sim.set_defaults(func=_cmd_simulate)
+    rep = sub.add_parser("replay", help="run the supervisor over a recorded flight (.tlog); timeline, summary, plot")
+    rep.add_argument("tlog", help="telemetry log (.tlog)")
+    rep.add_argument("--world", required=True, help="scenario YAML, GeoJSON (.geojson/.json) or QGroundControl .plan")
+    rep.add_argument("--origin", help="LAT,LON of the local frame (default: the world's, HOME_POSITION, first fix)")
+    rep.add_argument("--sysid", type=int, help="the autopilot's system id (default: the first autopilot HEARTBEAT)")
+    rep.add_argument("--out", default="out/replay", help="output directory (summary.json, decisions.csv, plot.png)")
+    for name, unit in (("speed-m-s", "m/s"), ("max-turn-rate-rad-s", "rad/s"), ("delay-s", "s"), ("step-s", "s"),
+                       ("tolerance-m", "m")):
+        rep.add_argument(f"--{name}", type=float, help=f"vehicle limit in {unit} for GeoJSON/.plan worlds")
+    rep.add_argument("--quiet", action="store_true", help="no progress bar")
+    rep.add_argument("--disarmed", action="store_true", help="tick while disarmed too (default: armed only)")
+    rep.add_argument("--no-plot", action="store_true", help="skip plot.png")
+    rep.set_defaults(func=_cmd_replay)
     return p
 
 

@@ -123,6 +123,7 @@ class Record:
     t_s: float
     raw_t_us: int
     msg: Any  # a pymavlink MAVLink_message; MAVLink_bad_data for corrupt frames
+    end: int = 0  # the offset in the file just after this record
 
 
 def _parser() -> Any:
@@ -222,7 +223,7 @@ def read_tlog(data: bytes, stats: TlogStats | None = None, *, gap_s: float = 5.0
         else:
             sources[(msg.get_srcSystem(), msg.get_srcComponent())] += 1
             versions[version] += 1
-        yield Record(t_s, t_us, msg)
+        yield Record(t_s, t_us, msg, i)
 
 
 def _bad_msgid(msg: Any) -> int:
