@@ -1,0 +1,116 @@
+"""``sim-bridge SCENARIO.yaml [options]``: argv -> an Emulator on a connection; the only place that reads argv.
+
+Bad input (a scenario, an option) gets one line on stderr naming it and exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import sys
+from collections.abc import Sequence
+from typing import NoReturn
+
+from avoidd.errors import InputError
+from avoidd.frames import GeoOrigin
+from avoidd.scenario import load_scenario
+from sim_bridge.clock import ScaledClock
+from sim_bridge.emulator import DEFAULT_ORIGIN, Emulator
+from sim_bridge.modes import Autopilot, Flavour, VehicleType, parse_mode
+from sim_bridge.transport import parse_address
+from sim_bridge.vehicle_model import Effects
+
+PROG = "sim-bridge"
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        print(f"{PROG}: {message} (see {PROG} --help)", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def parse_origin(text: str) -> GeoOrigin:
+    """``LAT,LON[,ALT]`` in degrees and metres."""
+    parts = text.split(",")
+    try:
+        if len(parts) not in (2, 3):
+            raise ValueError
+        values = [float(p) for p in parts]
+        return GeoOrigin(*values)
+    except ValueError:
+        raise InputError("--origin", f"{text!r} is not LAT,LON[,ALT] in range (degrees, metres)") from None
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog=PROG, description="A unicycle vehicle emulator speaking MAVLink as PX4 or ArduPilot.")
+    p.add_argument("scenario", metavar="SCENARIO.yaml", help="the scenario file: start pose and vehicle limits")
+    p.add_argument("--autopilot", choices=[a.value for a in Autopilot], default="px4")
+    p.add_argument("--type", dest="vehicle_type", choices=[t.value for t in VehicleType], default="copter")
+    d = DEFAULT_ORIGIN
+    p.add_argument("--origin", default=f"{d.lat_deg},{d.lon_deg},{d.alt_m}", help="LAT,LON[,ALT] of the (0, 0) point")
+    p.add_argument(
+        "--connect",
+        default="udpout:127.0.0.1:14550",
+        help="udpout:HOST:PORT, udpin:HOST:PORT, tcpin:HOST:PORT or tcp:HOST:PORT (default %(default)s)",
+    )
+    p.add_argument("--rate-hz", type=float, default=50.0, help="position and attitude rate (default %(default)s)")
+    p.add_argument("--speedup", type=float, default=1.0, help="run K times faster than real time")
+    p.add_argument("--armed", action=argparse.BooleanOptionalAction, default=True, help="start armed (default)")
+    p.add_argument(
+        "--mode",
+        default="guided",
+        help="initial mode: guided (OFFBOARD on PX4), hold, loiter, auto, rtl, manual, or the autopilot's own name",
+    )
+    p.add_argument("--tilt-coupling", action="store_true", help="copter: heading turns at omega / cos(tilt)")
+    p.add_argument("--accel-limit", type=float, metavar="M_S2", help="shed speed when U omega exceeds this")
+    p.add_argument("--roll-lag", type=float, metavar="S", help="plane: first-order bank lag time constant")
+    p.add_argument("--delay-s", type=float, help="command delay T_d (default: the scenario's)")
+    p.add_argument("--quiet", action="store_true", help="no status line on stderr")
+    return p
+
+
+def make_emulator(args: argparse.Namespace) -> tuple[Emulator, str]:
+    """The Emulator and connection string the arguments describe (InputError if any is wrong)."""
+    scenario = load_scenario(args.scenario)
+    flavour = Flavour(Autopilot(args.autopilot), VehicleType(args.vehicle_type))
+    address = parse_address(args.connect)
+    if args.delay_s is not None and not (args.delay_s >= 0.0 and args.delay_s < float("inf")):
+        raise InputError("--delay-s", f"must be a non-negative number, got {args.delay_s!r}")
+    emu = Emulator(
+        scenario,
+        autopilot=flavour.autopilot,
+        vehicle_type=flavour.vehicle_type,
+        origin=parse_origin(args.origin),
+        clock=ScaledClock(args.speedup),
+        rate_hz=args.rate_hz,
+        mode=parse_mode(flavour, args.mode),
+        armed=args.armed,
+        effects=Effects(args.tilt_coupling, args.accel_limit, args.roll_lag),
+        delay_s=args.delay_s,
+    )
+    return emu, str(address)
+
+
+async def _serve(emu: Emulator, address: str, quiet: bool) -> None:
+    task = asyncio.create_task(emu.serve(address))
+    host, port = await emu.wait_ready()
+    if not quiet:
+        print(
+            f"{PROG}: {emu.flavour.autopilot.value} {emu.flavour.vehicle_type.value} on {address} "
+            f"(local {host}:{port}), mode {emu.vehicle.mode_name}, {'armed' if emu.armed else 'disarmed'}",
+            file=sys.stderr,
+        )
+    await task
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        emu, address = make_emulator(args)
+        asyncio.run(_serve(emu, address, args.quiet))
+    except InputError as e:
+        print(f"{PROG}: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+    return 0

@@ -1,0 +1,151 @@
+"""The emulator's shell: a `SimulatedVehicle` and its `VehicleLink` on a transport, paced by a clock.
+
+One task: each tick it integrates the vehicle up to the clock's time, sends
+the telemetry due and sleeps; received bytes are handled as they arrive (the
+vehicle is brought up to their arrival time first, so a setpoint takes effect
+when it was received).
+"""
+
+from __future__ import annotations
+
+import asyncio
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+from typing import Any
+
+from avoidd.frames import GeoOrigin
+from avoidd.scenario import Scenario
+from avoidd.vehicle import VehicleState
+from sim_bridge.clock import Clock, ScaledClock
+from sim_bridge.modes import Autopilot, Flavour, Mode, VehicleType, parse_mode
+from sim_bridge.simulated_vehicle import DEFAULT_PHYSICS_HZ, SimulatedVehicle, TrajectoryRow
+from sim_bridge.transport import Address, Endpoint, open_endpoint, parse_address
+from sim_bridge.vehicle_link import LinkConfig, VehicleLink
+from sim_bridge.vehicle_model import Effects
+
+DEFAULT_ORIGIN = GeoOrigin(47.397742, 8.545594, 488.0)  # PX4 SITL's default home, Zurich
+MAX_TICK_S = 0.02
+
+
+class Emulator:
+    """A MAVLink vehicle (system 1, component 1) flying `scenario`; see the package docstring."""
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        *,
+        autopilot: Autopilot | str = Autopilot.PX4,
+        vehicle_type: VehicleType | str = VehicleType.COPTER,
+        origin: GeoOrigin = DEFAULT_ORIGIN,
+        clock: Clock | None = None,
+        rate_hz: float = 50.0,
+        mode: Mode | str = Mode.GUIDED,
+        armed: bool = True,
+        effects: Effects | None = None,
+        physics_hz: float = DEFAULT_PHYSICS_HZ,
+        delay_s: float | None = None,
+    ) -> None:
+        self.flavour = Flavour(Autopilot(autopilot), VehicleType(vehicle_type))
+        mode = mode if isinstance(mode, Mode) else parse_mode(self.flavour, mode)
+        self.vehicle = SimulatedVehicle(
+            scenario, self.flavour, mode=mode, armed=armed, effects=effects, physics_hz=physics_hz, delay_s=delay_s
+        )
+        self.link = VehicleLink(self.vehicle, LinkConfig(origin, rate_hz))
+        self.origin = origin
+        self.clock: Clock = clock or ScaledClock()
+        self.local_address: tuple[str, int] | None = None
+        self._endpoint: Endpoint | None = None
+        self._t0_s: float | None = None
+        self._ready = asyncio.Event()
+
+    # -- what the daemon's --sim and the tests read ---------------------------------------------------
+    @property
+    def trajectory(self) -> tuple[TrajectoryRow, ...]:
+        """The vehicle's trajectory as integrated, one row per scenario step_s."""
+        return self.vehicle.trajectory
+
+    @property
+    def last_command_rad_s(self) -> float | None:
+        """The last turn-rate command received (core frame, CCW positive), None before the first."""
+        return self.vehicle.last_command_rad_s
+
+    @property
+    def pose(self) -> VehicleState:
+        return self.vehicle.model.pose
+
+    @property
+    def mode(self) -> Mode:
+        return self.vehicle.mode
+
+    @property
+    def armed(self) -> bool:
+        return self.vehicle.armed
+
+    @property
+    def counters(self) -> dict[str, Any]:
+        """Messages handled by type, and what was dropped: bad_data, not_for_us, unhandled, ignored_setpoints."""
+        return {**self.link.counters, "ignored_setpoints": self.vehicle.ignored_setpoints}
+
+    def now_s(self) -> float:
+        """Simulated seconds since `serve` started (0 before)."""
+        return 0.0 if self._t0_s is None else self.clock.now_s() - self._t0_s
+
+    async def wait_ready(self) -> tuple[str, int]:
+        """Wait until the transport is open; its local (host, port)."""
+        await self._ready.wait()
+        assert self.local_address is not None
+        return self.local_address
+
+    # -- running ----------------------------------------------------------------------------------------
+    async def serve(self, address: str | Address) -> None:
+        """Open `address` (a MAVProxy connection string) and fly until cancelled."""
+        addr = parse_address(address) if isinstance(address, str) else address
+        endpoint = await open_endpoint(addr, self._on_receive)
+        self._endpoint = endpoint
+        self.local_address = endpoint.local_address
+        self._t0_s = self.clock.now_s()
+        self._ready.set()
+        try:
+            while True:
+                now = self.now_s()
+                self.vehicle.advance_to(now)
+                for buf in self.link.poll(now):
+                    endpoint.send(buf)
+                await self.clock.sleep(self._tick_s())
+        finally:
+            endpoint.close()
+            self._endpoint = None
+
+    run = serve
+
+    @asynccontextmanager
+    async def running(self, address: str | Address) -> AsyncIterator[Emulator]:
+        """``async with emu.running("udpout:127.0.0.1:14550"):`` serve in a task, stop it on exit."""
+        task = asyncio.create_task(self.serve(address))
+        ready = asyncio.create_task(self._ready.wait())
+        try:
+            await asyncio.wait({task, ready}, return_when=asyncio.FIRST_COMPLETED)
+            if task.done():
+                task.result()  # raises what serve raised (e.g. the port is taken)
+            yield self
+        finally:
+            ready.cancel()
+            task.cancel()
+            try:
+                await task
+            except asyncio.CancelledError:
+                current = asyncio.current_task()
+                if current is not None and current.cancelling():
+                    raise  # we are being cancelled ourselves: pass it on
+
+    def _tick_s(self) -> float:
+        active = [i for i in self.link.intervals_s.values() if i is not None]
+        return min([MAX_TICK_S, *active])
+
+    def _on_receive(self, data: bytes, source: object) -> None:
+        now = self.now_s()
+        self.vehicle.advance_to(now)
+        replies = self.link.receive(data, source, now)
+        if self._endpoint is not None:
+            for buf in replies:
+                self._endpoint.send(buf)
