@@ -2,7 +2,8 @@
 
 `Connection` owns pymavlink's generated codec (``pymavlink.dialects.v20.ardupilotmega``)
 and nothing else: no socket, no clock. The caller feeds it the bytes a
-transport received and sends the bytes it returns. Frames are converted
+transport received (``datagrams=True`` when each call is one UDP datagram)
+and sends the bytes it returns. Frames are converted
 here, once, with `avoidd.frames`: what comes out is in the core's frame
 (x east, y north, heading counter-clockwise from east, turn rate positive
 to the left), what goes in is in the core's frame too.
@@ -122,9 +123,19 @@ class Attitude:
 
 @dataclass(frozen=True, slots=True)
 class Home:
+    """HOME_POSITION: where home is, geodetic, and its place in the local frame (x east, y north)."""
+
     lat_deg: float
     lon_deg: float
     alt_m: float
+    x_m: float
+    y_m: float
+
+    def local_origin(self) -> GeoOrigin:
+        """The geodetic point of the local frame's (0, 0): home moved back by its local position."""
+        at_home = GeoOrigin(self.lat_deg, self.lon_deg, self.alt_m)
+        lat, lon, alt = at_home.to_geodetic(-self.x_m, -self.y_m)
+        return GeoOrigin(lat, lon, alt)
 
 
 @dataclass(frozen=True, slots=True)
@@ -174,6 +185,7 @@ class Connection:
     own_sysid: int | None = None
     own_compid: int = MAV_COMP_ID_OBSTACLE_AVOIDANCE
     origin: GeoOrigin | None = None
+    datagrams: bool = False  # each receive_data call is one datagram: a frame cut short at its end is malformed
     stats: Stats = field(default_factory=Stats)
 
     def __post_init__(self) -> None:
@@ -196,14 +208,21 @@ class Connection:
             struct_error,
         ):
             self.stats.malformed += 1
-            self._mav.buf = bytearray()
-            self._mav.buf_index = 0
+            self._reset_parser()
             return out
         for m in msgs or ():
             ev = self._event(m)
             if ev is not None:
                 out.append(ev)
+        if self.datagrams and self._mav.buf_len() > 0:
+            self.stats.malformed += 1
+            self._reset_parser()
         return out
+
+    def _reset_parser(self) -> None:
+        self._mav.buf = bytearray()
+        self._mav.buf_index = 0
+        self._mav.expected_length = mavlink.HEADER_LEN_V1 + 2
 
     def _event(self, m: mavlink.MAVLink_message) -> Event | None:
         t = m.get_type()
@@ -238,7 +257,7 @@ class Connection:
             if self.origin is None:
                 self.stats.no_origin += 1
                 return None
-            x, y = self.origin.to_local(lat, lon)
+            x, y = self.origin.to_local(lat, lon, m.alt * 1e-3)
             vx, vy = local_from_ned(vn, ve)
             return Position(x, y, vx, vy, m.time_boot_ms, "global")
         if t == "LOCAL_POSITION_NED":
@@ -257,9 +276,10 @@ class Connection:
             )
         if t == "HOME_POSITION":
             lat, lon = m.latitude * 1e-7, m.longitude * 1e-7
-            if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0):
+            if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0) or not _finite(m.x, m.y):
                 return self._invalid()
-            return Home(lat, lon, m.altitude * 1e-3)
+            hx, hy = local_from_ned(m.x, m.y)
+            return Home(lat, lon, m.altitude * 1e-3, hx, hy)
         if t == "PARAM_VALUE":
             if not math.isfinite(m.param_value):
                 return self._invalid()
@@ -282,13 +302,21 @@ class Connection:
         self.stats.sent += 1
         return buf
 
-    def heartbeat_bytes(self) -> bytes:
-        """HEARTBEAT as MAV_TYPE_ONBOARD_CONTROLLER (component 196, obstacle avoidance)."""
+    def heartbeat_bytes(self, custom_mode: int = 0) -> bytes:
+        """HEARTBEAT as MAV_TYPE_ONBOARD_CONTROLLER (component 196); custom_mode carries avoidd's own mode."""
         return self._pack(
             self._mav.heartbeat_encode(
-                mavlink.MAV_TYPE_ONBOARD_CONTROLLER, mavlink.MAV_AUTOPILOT_INVALID, 0, 0, mavlink.MAV_STATE_ACTIVE
+                mavlink.MAV_TYPE_ONBOARD_CONTROLLER,
+                mavlink.MAV_AUTOPILOT_INVALID,
+                mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
+                custom_mode,
+                mavlink.MAV_STATE_ACTIVE,
             )
         )
+
+    def message_interval_bytes(self, msg_id: int, rate_hz: float) -> bytes:
+        """MAV_CMD_SET_MESSAGE_INTERVAL: ask the autopilot to stream `msg_id` at `rate_hz`."""
+        return self._command_long(mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, float(msg_id), 1e6 / rate_hz)
 
     def velocity_yaw_rate_bytes(
         self, speed_m_s: float, turn_rate_rad_s: float, heading_rad: float, *, body_frame: bool = True
