@@ -217,9 +217,9 @@ def _geojson_geometry(j: _Json, g: Any, path: str, props: Mapping[str, Any], ppa
         raise j.fail(f"{ppath}.inclusion", f"must be true or false, got {inclusion!r}")
     if kind == "GeometryCollection":
         for i, sub in enumerate(j.get(g, "geometries", path, list)):
-            _geojson_geometry(j, sub, f"{path}.geometries[{i}]", props, ppath, out)
+            _geojson_geometry(j, sub, f"{path}.geometries[{i}]" if path else f"geometries[{i}]", props, ppath, out)
         return
-    cpath = f"{path}.coordinates"
+    cpath = f"{path}.coordinates" if path else "coordinates"
     coords = j.get(g, "coordinates", path, list)
     if kind == "Polygon":
         out.append(_geojson_polygon(j, coords, cpath, inclusion))
@@ -244,7 +244,7 @@ def _geojson_geometry(j: _Json, g: Any, path: str, props: Mapping[str, Any], ppa
         out.append(Zone("circle", inclusion, f"{j.source}: {cpath}", (j.position(coords, cpath, True),), r))
     else:
         raise j.fail(
-            f"{path}.type",
+            f"{path}.type" if path else "type",
             f"{kind!r} is not supported (Polygon, MultiPolygon, LineString, MultiLineString, Point, "
             "GeometryCollection)",
         )
