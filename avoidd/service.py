@@ -1,0 +1,444 @@
+"""The asyncio daemon: one TaskGroup of receive, control tick, send and heartbeat.
+
+trio's habits: every task is a child of one `asyncio.TaskGroup`, so a task
+that fails cancels its siblings and `run()` raises (the command line exits
+non-zero and systemd restarts the service); telemetry goes into latest-value
+slots (a slow tick reads the newest sample, never a backlog); the setpoint
+is a latest-value slot too, mode requests and heartbeats a bounded queue;
+deadlines are `asyncio.timeout`; time comes from an injectable clock
+(`now_s()` and `async sleep(s)`, `time.monotonic` by default, K times faster
+for `--speedup`). The `finally` leaves the vehicle safe: a zero turn-rate
+setpoint if it was commanding, and the mode it found handed back.
+
+All decisions are `avoidd.control.Controller`'s (no I/O); this module only
+moves bytes and time.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import collections
+import contextlib
+import logging
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Protocol
+
+from avoidd.config import Config
+from avoidd.control import Command, Controller, Sample, Telemetry, TickReport
+from avoidd.errors import AvoiddError
+from avoidd.frames import GeoOrigin
+from avoidd.protocol import Attitude, CommandAck, Connection, Heartbeat, Home, ParamValue, Position, VehicleType
+from avoidd.transport import Transport, open_transport
+from avoidd.world import KnownWorld
+
+log = logging.getLogger("avoidd.service")
+
+MSG_ATTITUDE, MSG_LOCAL_POSITION_NED, MSG_GLOBAL_POSITION_INT, MSG_HOME_POSITION = 30, 32, 33, 242
+CONTROL_QUEUE = 64
+GRAVITY_M_S2 = 9.80665
+PARAM_TIMEOUT_S = 10.0
+REPORT_EVERY_S = 10.0
+TELEMETRY_LOCK_SLACK = 0.25  # of a period: how long past the period the tick waits for the next position
+
+# (autopilot, type) -> the parameter bounding the turn rate, and omega_max(value, U).
+TURN_LIMIT_PARAMS: dict[tuple[str, str], tuple[tuple[str, Callable[[float, float], float]], ...]] = {
+    ("ardupilot", "copter"): (
+        ("WPNAV_ACCEL", lambda v, u: v / 100.0 / u),
+        ("ATC_RATE_Y_MAX", lambda v, u: math.radians(v)),
+    ),
+    ("px4", "copter"): (("MPC_ACC_HOR", lambda v, u: v / u), ("MC_YAWRATE_MAX", lambda v, u: math.radians(v))),
+    ("ardupilot", "rover"): (("ATC_ACCEL_MAX", lambda v, u: v / u), ("ACRO_TURN_RATE", lambda v, u: math.radians(v))),
+    ("px4", "rover"): (("RO_ACCEL_LIM", lambda v, u: v / u), ("RO_YAW_RATE_LIM", lambda v, u: math.radians(v))),
+    ("ardupilot", "plane"): (("ROLL_LIMIT_DEG", lambda v, u: GRAVITY_M_S2 * math.tan(math.radians(v)) / u),),
+    ("px4", "plane"): (("FW_R_LIM", lambda v, u: GRAVITY_M_S2 * math.tan(math.radians(v)) / u),),
+}
+
+
+class Clock(Protocol):
+    def now_s(self) -> float: ...
+
+    async def sleep(self, duration_s: float) -> None: ...
+
+
+class MonotonicClock:
+    """time.monotonic, in seconds; the default clock."""
+
+    def now_s(self) -> float:
+        return time.monotonic()
+
+    async def sleep(self, duration_s: float) -> None:
+        await asyncio.sleep(max(0.0, duration_s))
+
+
+class ServiceError(AvoiddError):
+    """The service cannot go on (a persistent send failure, a parameter that never came)."""
+
+
+@dataclass
+class Latency:
+    """A bounded record of durations (s) with percentiles."""
+
+    values: collections.deque[float] = field(default_factory=lambda: collections.deque(maxlen=2000))
+
+    def add(self, v: float) -> None:
+        self.values.append(v)
+
+    def percentile(self, q: float) -> float:
+        if not self.values:
+            return math.nan
+        s = sorted(self.values)
+        return s[min(len(s) - 1, int(q * len(s)))]
+
+
+Tap = Callable[[bytes, bool], None]  # (frame, outgoing)
+
+
+class Service:
+    """The daemon over one transport; `await run()` until cancelled or failed."""
+
+    def __init__(
+        self,
+        cfg: Config,
+        *,
+        clock: Clock | None = None,
+        transport: Transport | None = None,
+        tap: Tap | None = None,
+        on_tick: Callable[[TickReport], None] | None = None,
+    ) -> None:
+        self.cfg = cfg
+        self.clock: Clock = clock or MonotonicClock()
+        self.transport = transport
+        self.tap = tap
+        self.on_tick = on_tick
+        ap = cfg.autopilot
+        origin = GeoOrigin(*cfg.origin) if cfg.origin is not None else None
+        datagrams = cfg.endpoint.kind in ("udpin", "udpout")
+        self.conn = Connection(ap.sysid, ap.compid, own_sysid=cfg.own_sysid, origin=origin, datagrams=datagrams)
+        self.telemetry = Telemetry()
+        self.params: dict[str, float] = {}
+        self.controller: Controller | None = None
+        self.world = cfg.scenario.world() if cfg.scenario is not None else KnownWorld(())
+        self.last_report: TickReport | None = None
+        self.position_to_send = Latency()
+        self.tick_to_send = Latency()
+        self.overruns = 0
+        self.send_failures = 0
+        self._first_failure_s: float | None = None
+        self._control: collections.deque[bytes] = collections.deque(maxlen=CONTROL_QUEUE)
+        self._setpoint: tuple[bytes, float, float] | None = None  # (frame, tick time, position rx time)
+        self._send_wake = asyncio.Event()
+        self._tick_wake = asyncio.Event()
+        self._deadline_s = -math.inf
+        self._position_pending = False
+        self._params_wanted = self._turn_params()
+        self._started_s = 0.0
+        self._latency_warned_s = -math.inf
+
+    # ------------------------------------------------------------------ lifecycle
+
+    async def run(self) -> None:
+        """Open the link and run the tasks; raises when one fails (after leaving the vehicle safe)."""
+        if self.transport is None:
+            self.transport = await open_transport(self.cfg.endpoint)
+        self._started_s = self.clock.now_s()
+        log.info(
+            "avoidd on %s: autopilot %s/%s sysid %d compid %d, mission %s, tick %g Hz",
+            self.cfg.connection,
+            self.cfg.autopilot.flavour.value,
+            self.cfg.autopilot.type.value,
+            self.cfg.autopilot.sysid,
+            self.cfg.autopilot.compid,
+            self.cfg.mission,
+            self.cfg.rates.tick_hz,
+        )
+        try:
+            async with asyncio.TaskGroup() as tg:
+                tg.create_task(self._receive(), name="receive")
+                tg.create_task(self._metronome(), name="metronome")
+                tg.create_task(self._tick(), name="tick")
+                tg.create_task(self._send(), name="send")
+                tg.create_task(self._heartbeat(), name="heartbeat")
+        finally:
+            self._leave_safe()
+            self.transport.close()
+
+    def _leave_safe(self) -> None:
+        c = self.controller
+        if c is None or not c.phase.commanding:
+            return
+        st = c.last_decision.effect_state.heading_rad if c.last_decision is not None else 0.0
+        try:
+            self._write(self._encode(Command(0.0, st)), record=False)
+            if c.cfg.mission == "autopilot" and c.found_mode is not None:
+                self._write(self.conn.set_mode_bytes(self.cfg.autopilot.flavour, c.found_mode), record=False)
+            log.warning(
+                "stopping while commanding: sent a zero turn-rate setpoint%s",
+                " and handed back the mode it found" if c.cfg.mission == "autopilot" else "",
+            )
+        except OSError as e:
+            log.error("could not leave the vehicle safe on exit: %s", e)
+
+    # ------------------------------------------------------------------ tasks
+
+    async def _receive(self) -> None:
+        assert self.transport is not None
+        while True:
+            data = await self.transport.recv()
+            now = self.clock.now_s()
+            if self.tap is not None:
+                self.tap(data, False)
+            for ev in self.conn.receive_data(data):
+                self._on_event(ev, now)
+
+    def _on_event(self, ev: object, now: float) -> None:
+        tel = self.telemetry
+        if isinstance(ev, Position):
+            if ev.source == self.cfg.position_source:
+                tel.position = Sample(ev, now)
+                self._position_pending = True
+                self._tick_wake.set()
+        elif isinstance(ev, Attitude):
+            tel.attitude = Sample(ev, now)
+        elif isinstance(ev, Heartbeat):
+            tel.heartbeat = Sample(ev, now)
+        elif isinstance(ev, Home):
+            if self.conn.origin is None:
+                self.conn.origin = ev.local_origin()
+                log.info(
+                    "origin from the vehicle's home: %.7f, %.7f", self.conn.origin.lat_deg, self.conn.origin.lon_deg
+                )
+        elif isinstance(ev, ParamValue):
+            if ev.name in self._params_wanted and ev.name not in self.params:
+                self.params[ev.name] = ev.value
+                log.info("parameter %s = %g", ev.name, ev.value)
+                self._apply_params()
+        elif isinstance(ev, CommandAck) and ev.result != 0:
+            log.warning("command %d refused by the autopilot (MAV_RESULT %d)", ev.command, ev.result)
+
+    def _turn_params(self) -> dict[str, Callable[[float, float], float]]:
+        key = (self.cfg.autopilot.flavour.value, self.cfg.autopilot.type.value)
+        return dict(TURN_LIMIT_PARAMS.get(key, ()))
+
+    def _turn_limit_from_params(self) -> tuple[float, str] | None:
+        u = self.cfg.vehicle_config().speed_m_s
+        known = [(f(self.params[n], u), n) for n, f in self._params_wanted.items() if n in self.params]
+        known = [(w, n) for w, n in known if math.isfinite(w) and w > 0.0]
+        if not known:
+            return None
+        w, n = min(known)
+        return w, f"omega_max <= {n} = {self.params[n]:g} at U = {u:g} m/s"
+
+    def _apply_params(self) -> None:
+        found = self._turn_limit_from_params()
+        if found is not None and self.controller is not None:
+            self.controller.set_turn_limit(*found)
+
+    async def _make_controller(self) -> Controller:
+        """The controller, once the turn-rate limit is known (from the configuration or the autopilot)."""
+        v = self.cfg.vehicle_config()
+        if v.max_turn_rate_rad_s is None:
+            try:
+                async with asyncio.timeout(PARAM_TIMEOUT_S / getattr(self.clock, "speedup", 1.0)):
+                    while self._turn_limit_from_params() is None:
+                        await self.clock.sleep(0.05)
+            except TimeoutError:
+                names = ", ".join(self._params_wanted) or "(none for this vehicle)"
+                raise ServiceError(
+                    f"vehicle.max_turn_rate_rad_s is from_autopilot but the autopilot never sent {names}"
+                ) from None
+            found = self._turn_limit_from_params()
+            assert found is not None
+            log.info("turn-rate limit %.4f rad/s (%s)", *found)
+            limits = self.cfg.limits(found[0])
+        else:
+            limits = self.cfg.limits()
+        c = Controller(self.cfg, self.world, limits)
+        found = self._turn_limit_from_params()
+        if found is not None:
+            c.set_turn_limit(*found)
+        self._check_budget(c)
+        return c
+
+    def _check_budget(self, c: Controller) -> None:
+        lim = c.limits
+        if self.cfg.failsafe.latency_budget_s is not None:
+            self.latency_budget_s = self.cfg.failsafe.latency_budget_s
+        else:
+            self.latency_budget_s = (lim.tolerance_m - 0.5 * lim.speed_m_s * lim.step_s) / lim.speed_m_s
+        log.info(
+            "tolerance eps %.2f m covers %.0f ms of telemetry age and command latency (U %.1f m/s, tau %.0f ms)",
+            lim.tolerance_m,
+            1e3 * self.latency_budget_s,
+            lim.speed_m_s,
+            1e3 * lim.step_s,
+        )
+
+    async def _metronome(self) -> None:
+        """Wakes the tick one period after the last tick ran (the rate's floor when telemetry is late)."""
+        period = self.cfg.tick_s
+        fired_for = None
+        while True:
+            deadline = self._deadline_s
+            delay = deadline - self.clock.now_s()
+            if delay > 0.0:
+                await self.clock.sleep(delay)
+            elif fired_for == deadline:
+                self.overruns += 1  # the tick has not run for a whole period since the last wake
+                await self.clock.sleep(period)
+                fired_for = None
+            else:
+                fired_for = deadline
+                self._tick_wake.set()
+                await asyncio.sleep(0)
+
+    async def _tick(self) -> None:
+        """The control tick: at least at tick_hz, and at once when a position arrives half a period after the last.
+
+        Ticking on arrival keeps the position-to-setpoint latency to the tick's own run time
+        when the autopilot streams at about the tick rate, instead of up to one period.
+        """
+        self.controller = c = await self._make_controller()
+        half = 0.5 * self.cfg.tick_s
+        last = -math.inf
+        next_report = self.clock.now_s() + REPORT_EVERY_S
+        while True:
+            await self._tick_wake.wait()
+            self._tick_wake.clear()
+            now = self.clock.now_s()
+            if now - last < half:
+                continue
+            # Locked to the telemetry while it streams (the metronome waits a little longer for the next
+            # sample), on the metronome's fixed period when it does not.
+            on_telemetry = self._position_pending
+            self._position_pending = False
+            last = now
+            self._deadline_s = now + self.cfg.tick_s * (1.0 + TELEMETRY_LOCK_SLACK if on_telemetry else 1.0)
+            cmd, report = c.tick(now, self.telemetry)
+            self.last_report = report
+            if cmd.set_mode is not None:
+                self._queue(self.conn.set_mode_bytes(self.cfg.autopilot.flavour, cmd.set_mode))
+            if cmd.turn_rate_rad_s is not None:
+                pos = self.telemetry.position
+                self._setpoint = (self._encode(cmd), now, pos.rx_s if pos is not None else now)
+                self._send_wake.set()
+            if self.on_tick is not None:
+                self.on_tick(report)
+            if now >= next_report:
+                next_report = now + REPORT_EVERY_S
+                self._report(now, report)
+
+    def _report(self, now: float, report: TickReport) -> None:
+        s = self.conn.stats
+        p99 = self.position_to_send.percentile(0.99)
+        log.info(
+            "phase %s, telemetry age %.0f ms, position->setpoint p50 %.2f ms p99 %.2f ms; frames %d, foreign %d, "
+            "malformed %d, invalid %d; send failures %d; tick overruns %d",
+            report.phase.value,
+            1e3 * report.telemetry_age_s if math.isfinite(report.telemetry_age_s) else math.inf,
+            1e3 * self.position_to_send.percentile(0.5),
+            1e3 * p99,
+            s.frames,
+            s.foreign,
+            s.malformed,
+            s.invalid,
+            self.send_failures,
+            self.overruns,
+        )
+
+    def _encode(self, cmd: Command) -> bytes:
+        assert cmd.turn_rate_rad_s is not None
+        sp = self.cfg.setpoint
+        u = self.controller.limits.speed_m_s if self.controller is not None else self.cfg.vehicle_config().speed_m_s
+        w = cmd.turn_rate_rad_s
+        if self.cfg.autopilot.type is VehicleType.PLANE and sp.profile == "heading":
+            lim = self.controller.limits if self.controller is not None else None
+            accel = u * (lim.max_turn_rate_rad_s if lim is not None else abs(w))
+            return self.conn.change_heading_bytes(cmd.heading_rad + w * sp.heading_lead_s, accel)
+        if self.cfg.autopilot.type is VehicleType.PLANE:
+            return self.conn.bank_angle_bytes(u, w, cmd.heading_rad)
+        return self.conn.velocity_yaw_rate_bytes(u, w, cmd.heading_rad, body_frame=sp.frame == "body_ned")
+
+    def _queue(self, frame: bytes) -> None:
+        self._control.append(frame)
+        self._send_wake.set()
+
+    async def _send(self) -> None:
+        while True:
+            await self._send_wake.wait()
+            self._send_wake.clear()
+            while self._control:
+                self._write(self._control.popleft())
+            sp, self._setpoint = self._setpoint, None
+            if sp is not None and self._write(sp[0]):
+                now = self.clock.now_s()
+                self.tick_to_send.add(now - sp[1])
+                self.position_to_send.add(now - sp[2])
+                self._watch_latency(now)
+
+    def _write(self, frame: bytes, record: bool = True) -> bool:
+        assert self.transport is not None
+        try:
+            self.transport.send(frame)
+        except OSError as e:
+            self.send_failures += 1
+            now = self.clock.now_s()
+            if self._first_failure_s is None:
+                self._first_failure_s = now
+                log.warning("send failed: %s (retrying with the next frame)", e)
+            elif now - self._first_failure_s > self.cfg.failsafe.send_failure_timeout_s and record:
+                raise ServiceError(
+                    f"sending has failed for {now - self._first_failure_s:.1f} s ({self.send_failures} failures): {e}"
+                ) from None
+            return False
+        if self._first_failure_s is not None:
+            log.info("sending works again after %d failures", self.send_failures)
+            self._first_failure_s = None
+        if self.tap is not None:
+            self.tap(frame, True)
+        return True
+
+    def _watch_latency(self, now: float) -> None:
+        r = self.last_report
+        if r is None or now - self._latency_warned_s < REPORT_EVERY_S or len(self.position_to_send.values) < 50:
+            return
+        total = self.position_to_send.percentile(0.99) + (r.telemetry_age_s if math.isfinite(r.telemetry_age_s) else 0)
+        if total > self.latency_budget_s:
+            self._latency_warned_s = now
+            log.warning(
+                "telemetry age + command latency %.0f ms exceeds the %.0f ms the tolerance eps was configured for",
+                1e3 * total,
+                1e3 * self.latency_budget_s,
+            )
+
+    async def _heartbeat(self) -> None:
+        period = 1.0 / self.cfg.rates.heartbeat_hz
+        n = 0
+        while True:
+            c = self.controller
+            mode_index = _MODE_INDEX.get(c.last_decision.mode.value, 0) if c and c.last_decision else 0
+            self._queue(self.conn.heartbeat_bytes(mode_index))
+            if self.conn.origin is None:
+                self._queue(self.conn.request_message_bytes(MSG_HOME_POSITION))
+            for name in self._params_wanted:
+                if name not in self.params:
+                    self._queue(self.conn.param_request_bytes(name))
+            if n % 10 == 0 and self.telemetry.heartbeat is not None:
+                rate = max(10.0, self.cfg.rates.tick_hz)
+                pos_msg = MSG_GLOBAL_POSITION_INT if self.cfg.position_source == "global" else MSG_LOCAL_POSITION_NED
+                self._queue(self.conn.message_interval_bytes(pos_msg, rate))
+                self._queue(self.conn.message_interval_bytes(MSG_ATTITUDE, rate))
+            n += 1
+            await self.clock.sleep(period)
+
+
+_MODE_INDEX = {m: i for i, m in enumerate(("standby", "test", "fail_left", "fail_right", "avoid_left", "avoid_right"))}
+
+
+async def run_service(cfg: Config, **kwargs: object) -> None:
+    """Run the daemon until cancelled (Ctrl-C, SIGTERM) or a task fails."""
+    svc = Service(cfg, **kwargs)  # type: ignore[arg-type]
+    with contextlib.suppress(asyncio.CancelledError):
+        await svc.run()
