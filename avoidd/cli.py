@@ -57,7 +57,10 @@ def _cmd_replay(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="avoidd", description="Collision-avoidance supervisor for fixed-speed vehicles (unicycle model).")
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub = p.add_subparsers(dest="command", required=False, parser_class=_Parser)
+    from avoidd.sim_run import add_service_arguments
+
+    add_service_arguments(p, sub)  # `avoidd run --config FILE` and `avoidd --sim SCENARIO` (the MAVLink service)
     sim = sub.add_parser("simulate", help="fly scenario files headless; write trajectory.csv, summary.json, plot.png")
     sim.add_argument("scenario", nargs="+", help="scenario YAML file(s)")
     sim.add_argument("--out", default="out", help="output directory (one subdirectory per scenario when several)")

@@ -92,10 +92,10 @@ class RateLoop:
         return d0, s0, steady
 
     def expected(self, now_s: float) -> float | None:
-        """The turn rate the vehicle should show now (the desired rate of the command in effect)."""
+        """The turn rate the vehicle should show now (the desired rate of a steady command in effect), or None."""
         self._now_s = now_s
         e = self._in_effect(now_s)
-        return None if e is None else e[0]
+        return None if e is None or not e[2] else e[0]
 
     def observe(self, now_s: float, measured_rad_s: float) -> None:
         self._now_s = now_s
