@@ -116,7 +116,7 @@ class ReplayResult:
     track: list[tuple[float, float, float, str]] = field(default_factory=list)  # t, x, y, mode
     commands: list[tuple[float, float, float, float, str, float]] = field(default_factory=list)
     transitions: list[dict[str, Any]] = field(default_factory=list)
-    mode_time_s: Counter[str] = field(default_factory=Counter)
+    mode_time_s: dict[str, float] = field(default_factory=dict)
     obstacles: tuple[Obstacle, ...] = ()
 
     @property
@@ -223,7 +223,7 @@ class _Ticker:
                 s = replace(sup, target=aim)
             self.mem, d = s.step(self.mem, VehicleState(x_m, y_m, heading), now)
             res.ticks += 1
-            res.mode_time_s[d.mode.value] += tau
+            res.mode_time_s[d.mode.value] = res.mode_time_s.get(d.mode.value, 0.0) + tau
             yaw_rate = yaw_rate_from_turn_rate(d.omega_cmd_rad_s)
             res.track.append((now, x_m, y_m, d.mode.value))
             if d.mode.avoiding:
@@ -397,10 +397,10 @@ def plot_replay(res: ReplayResult, path: Path) -> None:
     ys = [p[2] for p in res.track]
     span = max(max(xs) - min(xs), max(ys) - min(ys), 10.0)
     pad = 0.15 * span + 2.0 * res.world.limits.turn_radius_m
-    view = [min(xs) - pad, min(ys) - pad, max(xs) + pad, max(ys) + pad]
+    view = (min(xs) - pad, min(ys) - pad, max(xs) + pad, max(ys) + pad)
     fig, ax = plt.subplots(figsize=(7.0, 7.0), dpi=110)
     for o in res.obstacles:
-        _draw_obstacle(ax, o, tuple(view))
+        _draw_obstacle(ax, o, view)
     ax.plot(xs, ys, color="blue", linewidth=1.0, zorder=3, label="recorded flight")
     avoid = [(p[1], p[2]) for p in res.track if Mode(p[3]).avoiding]
     if avoid:
