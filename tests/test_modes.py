@@ -48,9 +48,10 @@ def test_illegal_event_raises_and_leaves_the_mode(mode: Mode, event: Event) -> N
     assert current is mode
 
 
-def test_a_maneuver_never_switches_straight_to_the_other() -> None:
-    assert Event.AVOID_RIGHT not in TRANSITIONS[Mode.AVOID_LEFT]
-    assert Event.AVOID_LEFT not in TRANSITIONS[Mode.AVOID_RIGHT]
+def test_a_maneuver_hands_over_to_the_other_side_but_never_restarts_itself() -> None:
+    assert TRANSITIONS[Mode.AVOID_LEFT][Event.AVOID_RIGHT] is Mode.AVOID_RIGHT
+    assert Event.AVOID_LEFT not in TRANSITIONS[Mode.AVOID_LEFT]
+    assert Event.AVOID_RIGHT not in TRANSITIONS[Mode.AVOID_RIGHT]
 
 
 def test_table_is_read_only() -> None:

@@ -121,13 +121,31 @@ class EdgeSet:
 
     def nearest(self, px: float, py: float) -> tuple[float, float, float, int]:
         """(distance, closest x, closest y, edge index) from P to the nearest edge."""
-        ax, ay, dx, dy, il = self._arrays
-        t = np.clip(((px - ax) * dx + (py - ay) * dy) * il, 0.0, 1.0)
-        qx = ax + t * dx
-        qy = ay + t * dy
-        d2 = (px - qx) ** 2 + (py - qy) ** 2
-        i = int(np.argmin(d2))
-        return math.sqrt(float(d2[i])), float(qx[i]), float(qy[i]), i
+        if self.count <= 4 * CHUNK:
+            order: list[int] = list(range(len(self._chunks)))
+            lower = None
+        else:
+            cb = self._cb
+            gx = np.maximum(np.maximum(cb[0] - px, px - cb[2]), 0.0)
+            gy = np.maximum(np.maximum(cb[1] - py, py - cb[3]), 0.0)
+            lower = (gx * gx + gy * gy).tolist()
+            order = sorted(range(len(lower)), key=lower.__getitem__)
+        best, bx, by, bi = math.inf, px, py, -1
+        for k in order:
+            if lower is not None and lower[k] >= best:
+                break
+            base = k * CHUNK
+            for j, (ax, ay, dx, dy, il) in enumerate(self._chunks[k]):
+                rx = px - ax
+                ry = py - ay
+                t = (rx * dx + ry * dy) * il
+                t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
+                qx = ax + t * dx
+                qy = ay + t * dy
+                d = (px - qx) ** 2 + (py - qy) ** 2
+                if d < best:
+                    best, bx, by, bi = d, qx, qy, base + j
+        return math.sqrt(best), bx, by, bi
 
     def distances(self, xs: FloatArray, ys: FloatArray) -> FloatArray:
         """min over edges of d(P_k, edge) for every point P_k (vectorised, in blocks)."""

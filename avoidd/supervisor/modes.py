@@ -11,7 +11,9 @@ The events are computed by `avoidd.supervisor.guards` each tick:
   holds under the mission command, the other maneuver stays viable;
 * ``AVOID_LEFT`` / ``AVOID_RIGHT``: under the mission command both would
   fail, so the named maneuver, still viable, starts;
-* ``HOLD``: during a maneuver, the mission is not yet safe to resume.
+* ``HOLD``: during a maneuver, the mission is not yet safe to resume;
+* ``AVOID_RIGHT`` in avoid_left (and the mirror): the mission keeps the
+  other maneuver viable and not this one, so that one takes over.
 
 A maneuver ends when the release rule of `avoidd.supervisor.supervisor`
 holds; the automaton then goes where the guards point under the mission
@@ -60,7 +62,7 @@ _WATCHING = {
     Event.AVOID_RIGHT: Mode.AVOID_RIGHT,
 }
 
-# Where a maneuver that has been released goes: the watching modes, never straight into another maneuver.
+# Where a maneuver that has been released goes: the watching modes.
 _RELEASED = {e: m for e, m in _WATCHING.items() if not m.avoiding}
 
 # mode -> event -> next mode. Read it as figure 5.4 with the exits the thesis leaves open.
@@ -70,8 +72,8 @@ TRANSITIONS: Mapping[Mode, Mapping[Event, Mode]] = MappingProxyType(
         Mode.TEST: MappingProxyType(dict(_WATCHING)),
         Mode.FAIL_LEFT: MappingProxyType(dict(_WATCHING)),
         Mode.FAIL_RIGHT: MappingProxyType(dict(_WATCHING)),
-        Mode.AVOID_LEFT: MappingProxyType({Event.HOLD: Mode.AVOID_LEFT, **_RELEASED}),
-        Mode.AVOID_RIGHT: MappingProxyType({Event.HOLD: Mode.AVOID_RIGHT, **_RELEASED}),
+        Mode.AVOID_LEFT: MappingProxyType({Event.HOLD: Mode.AVOID_LEFT, Event.AVOID_RIGHT: Mode.AVOID_RIGHT, **_RELEASED}),
+        Mode.AVOID_RIGHT: MappingProxyType({Event.HOLD: Mode.AVOID_RIGHT, Event.AVOID_LEFT: Mode.AVOID_LEFT, **_RELEASED}),
     }
 )
 

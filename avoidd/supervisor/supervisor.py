@@ -23,6 +23,10 @@ Each tick, given the measured state at time t:
    closest to it (bisected towards omega_max) that keeps the left maneuver
    viable. So the vehicle turns only as far as it must and then skirts the
    obstacle at the margin instead of flying a full circle beside it.
+   When the mission command keeps the *other* maneuver viable and not
+   this one, the maneuver hands over to the other side and the mission flies
+   on: holding a full circle beside an obstacle while a way out exists is the
+   orbit that a fixed side would fly for ever.
 5. The release rule (when a maneuver ends, which the thesis leaves open).
    The maneuver ends when (a) the mission command alone keeps the maneuver
    viable with `release_margin_m` to spare, and (b) a rollout of the mission
@@ -42,12 +46,12 @@ import math
 from dataclasses import dataclass, field, replace
 
 from avoidd.supervisor.guards import NO_OBSTACLE_M, center, clearance, collision_risk
-from avoidd.supervisor.mission import point_and_go
+from avoidd.supervisor.mission import bearing_rad, point_and_go
 from avoidd.supervisor.modes import Event, Mode, next_mode
-from avoidd.vehicle import DelayLine, VehicleLimits, VehicleState, arc, predict
-from avoidd.world import KnownWorld
+from avoidd.vehicle import DelayLine, VehicleLimits, VehicleState, arc, predict, wrap_angle
+from avoidd.world import KnownWorld, bbox_distance
 
-BISECTION_STEPS = 8
+BISECTION_STEPS = 6  # resolution 2 omega_max / 64, about 1 % of the turn-rate range
 # A maneuver counts as viable when its clearance exceeds this (not merely 0), so that a
 # full turn, which keeps the same circle up to rounding, stays viable after rounding too.
 VIABLE_M = 1e-6
@@ -96,7 +100,7 @@ class Supervisor:
     target: tuple[float, float]
     release_margin_m: float | None = None
     hysteresis_m: float | None = None
-    release_check_period_s: float = 0.25
+    release_check_period_s: float = 0.5
     _k: _Constants = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -113,6 +117,7 @@ class Supervisor:
                 release=release,
                 hysteresis=lim.speed_m_s * lim.step_s if self.hysteresis_m is None else self.hysteresis_m,
                 horizon=release + 4.0 * lim.speed_m_s * lim.step_s,
+                look=4.0 * rc + 4.0 * lim.speed_m_s * (lim.delay_s + lim.step_s),
                 hood_radius=5.0 * rc + 2.0 * rc + lim.tolerance_m + lim.speed_m_s * (lim.delay_s + 2.0 * lim.step_s),
             ),
         )
@@ -154,6 +159,10 @@ class Supervisor:
         hood_center, hood = s.hood_center, s.hood
         if hood_center is None or math.hypot(eff.x_m - hood_center[0], eff.y_m - hood_center[1]) > k.rc:
             hood_center, hood = (eff.x_m, eff.y_m), self.world.near(eff.x_m, eff.y_m, k.hood_radius)
+        # This tick's obstacles: those within 4 r_c (condition C's range, which covers every
+        # maneuver circle from here); the cached neighbourhood is kept for the rollout.
+        bounds_of = self.world.bounds_of
+        local = tuple(i for i in hood if bbox_distance(bounds_of(i), eff.x_m, eff.y_m) <= k.look)
         u_m = point_and_go(eff, self.target, lim)
         horizon = k.horizon
         next_check = s.next_release_check_s
@@ -164,25 +173,32 @@ class Supervisor:
         if mode.avoiding:
             side = 1 if mode is Mode.AVOID_LEFT else -1
             plus = arc(eff, u_m, tau, speed)
-            c_m = self.side_clearance(plus, side, hood, horizon)
+            c_m = self.side_clearance(plus, side, local, horizon)
             event = Event.HOLD
-            if c_m <= VIABLE_M:
-                cmd, clr = self._skirt(eff, u_m, side, hood, horizon)
-                degraded = clr <= 0.0
-            else:
+            if c_m > VIABLE_M:
                 cmd, clr = u_m, c_m
                 if c_m > k.release and t_s >= next_check:
-                    if self._rollout_clear(plus, side):
+                    if self._rollout_clear(plus, side, hood):
                         released = True  # the maneuver ends: the guards below say where to
                     else:
                         next_check = t_s + self.release_check_period_s
+            else:
+                c_o = self.side_clearance(plus, -side, local, horizon)
+                if c_o > VIABLE_M + k.hysteresis:
+                    # The mission keeps the other maneuver viable, not this one: hand over to it
+                    # rather than hold a circle beside the obstacle (which can orbit for ever).
+                    event = Event.AVOID_RIGHT if side > 0 else Event.AVOID_LEFT
+                    cmd, clr = u_m, c_o
+                else:
+                    cmd, clr = self._skirt(eff, u_m, side, local, horizon)
+                    degraded = clr <= 0.0
         if released or not mode.avoiding:
-            if not hood or not collision_risk(self.world, hood, eff, k.rc, k.reach):
+            if not local or not collision_risk(self.world, local, eff, k.rc, k.reach):
                 event, cmd, clr = Event.NO_RISK, u_m, NO_OBSTACLE_M
             else:
                 plus = arc(eff, u_m, tau, speed)
-                cl = self.side_clearance(plus, 1, hood, horizon)
-                cr = self.side_clearance(plus, -1, hood, horizon)
+                cl = self.side_clearance(plus, 1, local, horizon)
+                cr = self.side_clearance(plus, -1, local, horizon)
                 if cl > VIABLE_M or cr > VIABLE_M:
                     lfail = cl <= VIABLE_M or (mode is Mode.FAIL_LEFT and cl <= k.hysteresis)
                     rfail = cr <= VIABLE_M or (mode is Mode.FAIL_RIGHT and cr <= k.hysteresis)
@@ -196,12 +212,12 @@ class Supervisor:
                         event = Event.RISK
                     cmd, clr = u_m, max(cl, cr)
                 else:  # both fail under the mission (never after a release: its side stays viable)
-                    el = self.side_clearance(eff, 1, hood, horizon)
-                    er = self.side_clearance(eff, -1, hood, horizon)
+                    el = self.side_clearance(eff, 1, local, horizon)
+                    er = self.side_clearance(eff, -1, local, horizon)
                     side = 1 if el >= er else -1
                     degraded = max(el, er) <= 0.0
                     event = Event.AVOID_LEFT if side > 0 else Event.AVOID_RIGHT
-                    cmd, clr = self._skirt(eff, u_m, side, hood, horizon)
+                    cmd, clr = self._skirt(eff, u_m, side, local, horizon)
 
         new_mode = next_mode(mode, event)
         s = SupervisorState(
@@ -225,6 +241,12 @@ class Supervisor:
         """
         lim = self.limits
         tau, speed = lim.step_s, lim.speed_m_s
+        # Every candidate's centre lies within U tau + r_c omega_max tau <= 2 U tau of the full
+        # turn's, so the obstacles that can matter are found once for all of them.
+        cx, cy = center(eff, self._k.rc, side)
+        reach = self._k.radius + horizon_m + 2.0 * speed * tau
+        bounds_of = self.world.bounds_of
+        hood = tuple(i for i in hood if bbox_distance(bounds_of(i), cx, cy) <= reach)
         good = side * lim.max_turn_rate_rad_s
         good_c = self.side_clearance(arc(eff, good, tau, speed), side, hood, horizon_m)
         bad = u_m
@@ -237,22 +259,38 @@ class Supervisor:
                 bad = mid
         return good, good_c
 
-    def _rollout_clear(self, start: VehicleState, side: int) -> bool:
-        """Does the mission, flown on from `start`, keep the `side` maneuver viable? (release rule (b))."""
+    def _rollout_clear(self, start: VehicleState, side: int, hood: tuple[int, ...]) -> bool:
+        """Does the mission, flown on from `start`, keep the `side` maneuver viable? (release rule (b)).
+
+        The maneuver's centre moves at most 2U (U along the path, r_c omega
+        <= U as it turns), so a clearance c cannot be used up in less than
+        c / 2U: the clearance is evaluated only when that budget runs out,
+        which keeps the rollout exact between samples and cheap.
+        """
         lim = self.limits
-        rc = lim.turn_radius_m
-        horizon_s = math.pi / lim.max_turn_rate_rad_s + 2.0 * rc / lim.speed_m_s
-        dt = max(lim.step_s, min(0.1, 20.0 * lim.step_s))
-        span = lim.speed_m_s * horizon_s
-        hood = self.world.near(start.x_m, start.y_m, span + 2.0 * rc + self._k.radius)
+        speed = lim.speed_m_s
+        # Long enough for the mission to turn to the target and fly 2 r_c beyond (out of reach).
+        err = abs(wrap_angle(bearing_rad(start, self.target) - start.heading_rad))
+        horizon_s = err / lim.max_turn_rate_rad_s + 2.0 * lim.turn_radius_m / speed
+        dt = max(lim.step_s, min(0.4, 40.0 * lim.step_s))
+        reach2 = (speed * dt) ** 2
+        tx, ty = self.target
         state = start
         t = 0.0
+        budget_s = 0.0
         while t < horizon_s:
-            if self.side_clearance(state, side, hood, 0.0) <= VIABLE_M:
-                return False
-            if math.hypot(self.target[0] - state.x_m, self.target[1] - state.y_m) <= lim.speed_m_s * dt:
+            if budget_s <= 0.0:
+                c = self.side_clearance(state, side, hood, 2.0 * speed * (horizon_s - t))
+                if c <= VIABLE_M:
+                    return False
+                budget_s = c / (2.0 * speed) - dt
+                if budget_s >= horizon_s - t:
+                    return True
+            else:
+                budget_s -= dt
+            if (tx - state.x_m) ** 2 + (ty - state.y_m) ** 2 <= reach2:
                 return True
-            state = arc(state, point_and_go(state, self.target, lim), dt, lim.speed_m_s)
+            state = arc(state, point_and_go(state, self.target, lim), dt, speed)
             t += dt
         return True
 
@@ -267,4 +305,5 @@ class _Constants:
     release: float
     hysteresis: float
     horizon: float
+    look: float
     hood_radius: float
