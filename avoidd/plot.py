@@ -8,6 +8,7 @@ matplotlib is imported here only, with the non-interactive Agg backend.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -38,8 +39,10 @@ def _draw_obstacle(ax: object, o: Obstacle, view: tuple[float, float, float, flo
         ax.add_patch(mpatches.Polygon(list(shape.exterior.coords), closed=True, hatch="//", **style))  # type: ignore[attr-defined]
 
 
-def plot_result(result: SimulationResult, path: str | Path, title: str | None = None) -> None:
-    """Write the flight of `result` to a PNG at `path`."""
+def plot_result(
+    result: SimulationResult, path: str | Path, title: str | None = None, known: Sequence[object | None] = ()
+) -> None:
+    """Write the flight of `result` to a PNG at `path`; `known` shapely approximations as cyan dash-dotted lines."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -58,6 +61,18 @@ def plot_result(result: SimulationResult, path: str | Path, title: str | None = 
     fig, ax = plt.subplots(figsize=(7.0, 7.0), dpi=110)
     for o in sc.obstacles:
         _draw_obstacle(ax, o, view)
+    labelled_known = False
+    for i, g in enumerate(known):
+        if g is None or isinstance(sc.obstacles[i], Wall):
+            continue
+        for part in getattr(g, "geoms", [g]):
+            ext = getattr(part, "exterior", None)
+            if ext is None:
+                continue
+            kx, ky = ext.xy
+            ax.plot(list(kx), list(ky), color="cyan", linestyle="-.", linewidth=1.4, zorder=2,
+                    label=None if labelled_known else "known obstacle")
+            labelled_known = True
     # Split the trajectory into runs of normal flight and of avoidance.
     start = 0
     n = len(tr)

@@ -8,6 +8,7 @@ file"). Every error names the file, the field (as a path such as
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,6 +27,7 @@ from avoidd.worldfiles import scenario_world_files
 TOP_KEYS = {
     "vehicle", "start", "target", "arrival_radius_m", "max_time_s", "obstacles", "sensing", "name", "world_files"
 }
+SENSING_KEYS = {"range_m", "allow_short_range"}
 VEHICLE_KEYS = {"speed_m_s", "max_turn_rate_rad_s", "delay_s", "step_s", "tolerance_m"}
 OBSTACLE_KEYS = {
     "wall": {"type", "points", "inside"},
@@ -149,6 +151,27 @@ def parse_obstacle(r: _Reader, raw: Any, field: str) -> Obstacle:
         raise r.fail(field, str(e)) from None
 
 
+def parse_sensing(r: _Reader, raw: Any, limits: VehicleLimits) -> Sensing:
+    """`sensing:` as Sensing; section 6.4 needs range_m >= 2 r_c, which allow_short_range: true only warns about."""
+    sen = r.mapping(raw, "sensing", SENSING_KEYS)
+    if "range_m" not in sen:
+        raise r.fail("sensing.range_m", "is required")
+    range_m = r.number(sen["range_m"], "sensing.range_m", positive=True)
+    allow = sen.get("allow_short_range", False)
+    if not isinstance(allow, bool):
+        raise r.fail("sensing.allow_short_range", f"must be true or false, got {allow!r}")
+    need = 2.0 * limits.turn_radius_m
+    if range_m < need:
+        msg = (
+            f"is {range_m:g} m, less than 2 r_c = {need:.1f} m; section 6.4's guarantee needs "
+            "range_m >= 2 r_c (set allow_short_range: true to fly anyway)"
+        )
+        if not allow:
+            raise r.fail("sensing.range_m", msg)
+        warnings.warn(f"{r.source}: sensing.range_m {msg.split(';')[0]}: no safety guarantee", stacklevel=2)
+    return Sensing(range_m, allow)
+
+
 def parse_scenario(doc: Any, source: str = "<scenario>") -> Scenario:
     """A validated Scenario from a parsed YAML document."""
     r = _Reader(source)
@@ -188,11 +211,7 @@ def parse_scenario(doc: Any, source: str = "<scenario>") -> Scenario:
     obstacles += file_obstacles
     sensing = None
     if "sensing" in top and top["sensing"] is not None:
-        raise r.fail(
-            "sensing",
-            "partially known worlds (shadow-area mapping, thesis chapter 6) are not supported yet; "
-            "remove `sensing` to fly the world as known",
-        )
+        sensing = parse_sensing(r, top["sensing"], limits)
     name = top.get("name", Path(source).stem)
     if not isinstance(name, str):
         raise r.fail("name", f"must be a string, got {name!r}")

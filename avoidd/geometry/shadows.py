@@ -157,17 +157,13 @@ def edge_shadow(ring: Sequence[Point] | np.ndarray, x: float, y: float, extrusio
     # Front-facing in a CCW ring: x strictly right of the edge, cross(b - a, x - a) < 0.
     cr = (q[:, 0] - p[:, 0]) * (y - p[:, 1]) - (q[:, 1] - p[:, 1]) * (x - p[:, 0])
     front = cr < 0.0
-    a, b = p[front], q[front]
-    if len(a) == 0:  # x inside (or on) the polygon: everything around may be hidden
+    if not front.any():  # x inside (or on) the polygon: everything around may be hidden
         return shapely.buffer(ShapelyPolygon(p), extrusion_m, quad_segs=2)
     o = np.array([x, y])
     n = len(p)
     # Runs of consecutive front-facing edges: a run is angularly monotone from x,
     # so the region behind it is one polygon (the chain, then its extrusion back).
-    if front.all():
-        starts = [0]
-    else:
-        starts = [i for i in range(n) if front[i] and not front[i - 1]]
+    starts = [0] if front.all() else [i for i in range(n) if front[i] and not front[i - 1]]
     polys = []
     for s0 in starts:
         k = 0

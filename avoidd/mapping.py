@@ -1,0 +1,304 @@
+"""The mapped world of chapter 6: what the vehicle knows of the obstacles it has sensed, updated as it flies.
+
+Knowledge update (eq. 6.1): Obst_i = Obst_hat_i ∩ Obst_(i-1), Obst_0 = Obst_hat_0.
+
+What one observation from x asserts. The sensor is omnidirectional with range
+R. Let B be the regular polygon inscribed in the circle of radius R around x
+(so B is within range) and S the union of the shadows (algorithm 3, edge form)
+of every obstacle that reaches into B, walls included. Then
+
+    F = B \\ S
+
+is free space the vehicle sees: every point of F is in range and joined to x
+by a segment that meets no obstacle. No obstacle, seen or not, meets F, so
+every known approximation may lose F. For an obstacle seen now (part of it in
+B and not wholly inside the shadows of the nearer ones, section 6.3),
+
+    Obst_hat = box(visible part, Delta) \\ F,
+
+where box(V, Delta) is the axis-aligned box of points within Delta of every
+point of V on each axis and Delta bounds an obstacle's diameter. That is the
+thesis' assumption behind its extrusion distance (at least the largest
+vertex distance), here the largest obstacle diameter of the scene: an
+obstacle contains a visible point v, so it lies within Delta of v. Beyond
+range nothing is known, so the part of the box beyond range stays in the
+approximation; as the vehicle flies on, later views carve it away.
+
+So at every update each known approximation contains its real obstacle
+(over-approximation), knowledge only shrinks (Obst_i = Obst_(i-1) \\ F_i), and
+an obstacle is known only once part of it was in range and visible.
+
+The extrusion distance is D = 2 (R + Delta_scene), Delta_scene the largest
+distance between two vertices in the scene: at least the thesis' bound, and
+large enough that every shadow's back cap (at least D cos(pi/4) from x) lies
+beyond range, so within B the shadows are exactly the unseen region.
+
+Walls are half planes: a wall is known as itself once it comes within range
+(its line is all there is to it). Circles are sensed as their circumscribed
+128-gon. Splines (future work in the thesis, chapter 8) are sensed as
+`spline_outer_polygon`: the certified polyline grown by error_m / cos(pi/16),
+which contains the curve; its Hausdorff distance to the curve is at most
+`spline_outer_error_m(s)` = error_m (1 + 1 / cos(pi/16)), about 0.1 m.
+
+The supervisor gets the approximations as `KnownPolygon`s (one per part,
+holes filled, which only over-approximates): the same distance questions as
+`Polygon`, without the convex partition, which costs ~0.1 s per 100-vertex
+non-convex polygon and cannot be rebuilt at every update.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon as ShapelyPolygon
+from shapely.geometry import box as shapely_box
+from shapely.geometry.base import BaseGeometry
+
+from avoidd.geometry.measurement import EdgeSet, FloatArray, ring_contains, signed_area
+from avoidd.geometry.obstacles import WALL_EXTENT_M, Circle, Obstacle, Polygon, Spline, Wall
+from avoidd.geometry.shadows import edge_shadow, extrusion_distance
+from avoidd.vehicle import VehicleState
+from avoidd.world import KnownWorld
+
+RANGE_POLYGON_SIDES = 64
+SPLINE_QUAD_SEGS = 4
+
+
+def spline_outer_polygon(s: Spline) -> ShapelyPolygon:
+    """A polygon containing the spline set: its polyline grown by error_m / cos(pi / (4 quad_segs)), holes filled.
+
+    The curve is within error_m of the polyline; shapely's round joins are
+    chords of the circle, at least r cos(pi / (4 quad_segs)) from its centre,
+    so growing by error_m / cos(...) keeps the whole error_m band inside.
+    """
+    r = max(s.error_m, 1e-6) / math.cos(math.pi / (4 * SPLINE_QUAD_SEGS))
+    g = shapely.buffer(s.shape(), r, quad_segs=SPLINE_QUAD_SEGS)
+    parts = getattr(g, "geoms", [g])
+    big = max(parts, key=lambda p: p.area)
+    return ShapelyPolygon(big.exterior)
+
+
+def spline_outer_error_m(s: Spline) -> float:
+    """The Hausdorff bound between `spline_outer_polygon(s)` and the true spline set."""
+    return max(s.error_m, 1e-6) * (1.0 + 1.0 / math.cos(math.pi / (4 * SPLINE_QUAD_SEGS)))
+
+
+def sensed_shape(o: Obstacle) -> ShapelyPolygon | None:
+    """The polygon the sensor model sees for a bounded obstacle (None for a wall)."""
+    if isinstance(o, Wall):
+        return None
+    if isinstance(o, Polygon):
+        return ShapelyPolygon(o.points)
+    if isinstance(o, Spline):
+        return spline_outer_polygon(o)
+    if isinstance(o, Circle):
+        return ShapelyPolygon(o.shape())
+    g = o.shape()
+    return ShapelyPolygon(g.exterior)
+
+
+@dataclass(frozen=True)
+class KnownPolygon:
+    """A known approximation (one part), standing for the real obstacle `obstacle_index`; the Obstacle protocol."""
+
+    points: tuple[tuple[float, float], ...]
+    obstacle_index: int
+    kind: str = field(default="known", init=False)
+    _xs: FloatArray = field(init=False, repr=False, compare=False)
+    _ys: FloatArray = field(init=False, repr=False, compare=False)
+    _edges: EdgeSet = field(init=False, repr=False, compare=False)
+    _bounds: tuple[float, float, float, float] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        xs = np.array([p[0] for p in self.points], dtype=float)
+        ys = np.array([p[1] for p in self.points], dtype=float)
+        if signed_area(xs, ys) < 0.0:
+            xs, ys = xs[::-1].copy(), ys[::-1].copy()
+            object.__setattr__(self, "points", tuple(zip(xs.tolist(), ys.tolist(), strict=True)))
+        object.__setattr__(self, "_xs", xs)
+        object.__setattr__(self, "_ys", ys)
+        object.__setattr__(self, "_edges", EdgeSet(xs, ys, closed=True))
+        object.__setattr__(self, "_bounds", (float(xs.min()), float(ys.min()), float(xs.max()), float(ys.max())))
+
+    @property
+    def bounds(self) -> tuple[float, float, float, float]:
+        return self._bounds
+
+    def contains(self, x: float, y: float) -> bool:
+        b = self._bounds
+        return b[0] <= x <= b[2] and b[1] <= y <= b[3] and ring_contains(self._xs, self._ys, x, y)
+
+    def distance(self, x: float, y: float) -> float:
+        """d_Q(P): 0 inside, else the distance to the nearest edge."""
+        if self.contains(x, y):
+            return 0.0
+        return self._edges.distance(x, y)
+
+    def nearest(self, x: float, y: float) -> tuple[float, float, float]:
+        if self.contains(x, y):
+            return 0.0, x, y
+        d, qx, qy, _ = self._edges.nearest(x, y)
+        return d, qx, qy
+
+    def shape(self, extent_m: float = WALL_EXTENT_M) -> BaseGeometry:
+        return ShapelyPolygon(self.points)
+
+
+def known_parts(index: int, g: BaseGeometry) -> tuple[KnownPolygon, ...]:
+    """One KnownPolygon per polygonal part of `g`, holes filled (filling only over-approximates)."""
+    out = []
+    for part in getattr(g, "geoms", [g]):
+        if isinstance(part, ShapelyPolygon) and not part.is_empty and part.area > 0.0:
+            out.append(KnownPolygon(tuple(part.exterior.coords)[:-1], index))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class MapState:
+    """What is known: per real obstacle its approximation (None: never seen); walls are known as themselves."""
+
+    known: tuple[BaseGeometry | None, ...]
+    updates: int = 0
+
+
+@dataclass(frozen=True)
+class SensorModel:
+    """The real obstacles as the sensor sees them, range R, and the constants D and Delta."""
+
+    obstacles: tuple[Obstacle, ...]
+    range_m: float
+    shapes: tuple[ShapelyPolygon | None, ...] = field(init=False, repr=False, compare=False)
+    rings: tuple[FloatArray | None, ...] = field(init=False, repr=False, compare=False)
+    diameter_m: float = field(init=False)
+    extrusion_m: float = field(init=False)
+
+    def __post_init__(self) -> None:
+        shapes = tuple(sensed_shape(o) for o in self.obstacles)
+        object.__setattr__(self, "shapes", shapes)
+        object.__setattr__(
+            self, "rings", tuple(None if s is None else np.asarray(s.exterior.coords)[:-1] for s in shapes)
+        )
+        rings = [np.asarray(s.exterior.coords)[:-1] for s in shapes if s is not None]
+        delta = max((extrusion_distance([r]) for r in rings), default=0.0)
+        object.__setattr__(self, "diameter_m", delta)
+        object.__setattr__(self, "extrusion_m", 2.0 * (self.range_m + extrusion_distance(rings)) + 1.0)
+
+    def range_polygon(self, x: float, y: float) -> ShapelyPolygon:
+        """B: the regular polygon inscribed in the range circle (inside range everywhere)."""
+        t = np.linspace(0.0, 2.0 * math.pi, RANGE_POLYGON_SIDES, endpoint=False)
+        return shapely.polygons(np.column_stack([x + self.range_m * np.cos(t), y + self.range_m * np.sin(t)]))
+
+
+def observe(model: SensorModel, prev: MapState, x: float, y: float) -> MapState:
+    """One knowledge update from position (x, y): eq. 6.1 with the observation described in the module."""
+    obs = model.obstacles
+    rng_poly = model.range_polygon(x, y)
+    r = model.range_m
+    near = [i for i, o in enumerate(obs) if o.distance(x, y) <= r]
+    near.sort(key=lambda i: obs[i].distance(x, y))
+    shade: BaseGeometry | None = None
+    boxes: dict[int, BaseGeometry] = {}
+    delta = model.diameter_m
+    for i in near:
+        o = obs[i]
+        if isinstance(o, Wall):
+            sh: BaseGeometry = o.shape(4.0 * r)
+        else:
+            shape = model.shapes[i]
+            assert shape is not None
+            part = shape.intersection(rng_poly)
+            if part.is_empty or part.area <= 0.0:
+                continue  # not in range (only within the circumscribed sliver)
+            if shade is not None:
+                if part.within(shade):
+                    continue  # wholly occluded by nearer obstacles: nothing learnt of it (section 6.3)
+                vis = part.difference(shade)
+            else:
+                vis = part
+            if vis.is_empty:
+                continue
+            bx0, by0, bx1, by1 = vis.bounds
+            boxes[i] = shapely_box(bx1 - delta, by1 - delta, bx0 + delta, by0 + delta)
+            ring = model.rings[i]
+            assert ring is not None
+            sh = edge_shadow(ring, x, y, model.extrusion_m)
+        shade = sh if shade is None else shade.union(sh)
+    free = rng_poly if shade is None else rng_poly.difference(shade)
+    known = list(prev.known)
+    for i, k in enumerate(known):
+        if isinstance(obs[i], Wall):
+            if k is None and i in near:
+                known[i] = obs[i].shape(WALL_EXTENT_M)
+            continue
+        if i in boxes:
+            k = boxes[i] if k is None else k.intersection(boxes[i])
+        if k is None:
+            continue
+        if shapely.intersects(k, free):
+            k2 = k.difference(free)
+            if abs(k2.area - k.area) > 1e-9 * max(k.area, 1.0) or k2.is_empty:
+                k = k2
+        known[i] = k
+    return MapState(tuple(known), prev.updates + 1)
+
+
+class ShadowMapping:
+    """simulate's Knowledge protocol over `observe`, updating every `period_s` of flight.
+
+    The only mutable object of the model: it holds the latest MapState and the
+    KnownWorld built from it, and rebuilds the supervisor's parts only for
+    obstacles whose approximation changed.
+    """
+
+    def __init__(self, obstacles: tuple[Obstacle, ...], range_m: float, period_s: float = 0.1,
+                 cell_m: float = 2000.0) -> None:
+        self.model = SensorModel(tuple(obstacles), range_m)
+        self.period_s = period_s
+        self.cell_m = cell_m
+        self.state = MapState(tuple(None for _ in obstacles))
+        self._parts: dict[int, tuple[Obstacle, ...]] = {}
+        self._next_s = 0.0
+
+    def _world(self, prev: MapState | None) -> KnownWorld | None:
+        changed = False
+        for i, k in enumerate(self.state.known):
+            if k is None or (prev is not None and prev.known[i] is k):
+                continue
+            o = self.model.obstacles[i]
+            self._parts[i] = (o,) if isinstance(o, Wall) else known_parts(i, k)
+            changed = True
+        if prev is not None and not changed:
+            return None
+        parts = tuple(p for i in sorted(self._parts) for p in self._parts[i])
+        return KnownWorld(parts, cell_m=self.cell_m)
+
+    def initial_world(self, state: VehicleState) -> KnownWorld:
+        self.state = observe(self.model, self.state, state.x_m, state.y_m)
+        self._next_s = self.period_s
+        world = self._world(None)
+        assert world is not None
+        return world
+
+    def update(self, state: VehicleState, t_s: float) -> KnownWorld | None:
+        if t_s + 1e-9 < self._next_s:
+            return None
+        self._next_s = t_s + self.period_s
+        prev = self.state
+        self.state = observe(self.model, prev, state.x_m, state.y_m)
+        return self._world(prev)
+
+    def geojson(self) -> dict[str, object]:
+        """known_obstacles.geojson: one feature per real obstacle seen, in scenario x/y metres."""
+        feats = []
+        for i, k in enumerate(self.state.known):
+            if k is None:
+                continue
+            g = k
+            if isinstance(self.model.obstacles[i], Wall):
+                g = self.model.obstacles[i].shape(1.0e5)
+            feats.append({"type": "Feature", "properties": {"obstacle_index": i},
+                          "geometry": shapely.geometry.mapping(g)})
+        return {"type": "FeatureCollection", "features": feats}
