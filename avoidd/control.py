@@ -33,6 +33,7 @@ from avoidd.world import KnownWorld
 
 log = logging.getLogger("avoidd.control")
 
+STOPPED_FRACTION = 0.5  # below this fraction of U the vehicle counts as stopped
 SYNTHETIC_TARGET_RADII = 200.0  # how far ahead (in turn radii) the autopilot mission's synthetic target lies
 
 
@@ -91,6 +92,8 @@ class Controller:
         self.rate_loop = RateLoop(self.limits, enabled=self.cfg.conformance.close_rate_loop)
         self.watch = ConformanceWatch(self.cfg.conformance, self.limits)
         self.frozen_target: tuple[float, float] | None = None
+        self.stopped = False
+        self.refusing = False
         self.guided_mode = guided_custom_mode(self.cfg.autopilot.flavour, self.cfg.autopilot.type)
 
     # ---------------------------------------------------------------- limits
@@ -172,9 +175,11 @@ class Controller:
             pos: Position = tel.position.value  # type: ignore[union-attr,assignment]
             decision = self._supervise(now_s, state, att.turn_rate_rad_s)
             self.last_decision = decision
-            self.watch.observe(now_s, pos.speed_m_s, att.turn_rate_rad_s, self.rate_loop.expected(now_s))
-            self.rate_loop.observe(now_s, att.turn_rate_rad_s)
-            self._apply_conformance()
+            if self.phase in (Phase.COMMANDING, Phase.MONITORING):  # the model is ours to check only then
+                self.watch.observe(now_s, pos.speed_m_s, att.turn_rate_rad_s, self.rate_loop.expected(now_s))
+                self.rate_loop.observe(now_s, att.turn_rate_rad_s)
+                self._apply_conformance()
+            self.stopped = pos.speed_m_s < STOPPED_FRACTION * self.limits.speed_m_s
         avoiding = decision.mode.avoiding if decision is not None else False
         if self.phase is Phase.COMMANDING and not guided and hb_fresh:
             self.pilot_override = True  # observed with the link up: the pilot (or the autopilot) chose another mode
@@ -197,6 +202,15 @@ class Controller:
         if event is not None and (new is not self.phase or event == "timeout"):
             set_mode = self._enter(new, event, now_s, mode, guided)
         cmd_rate: float | None = None
+        if decision is not None and decision.degraded and self.stopped:
+            # The vehicle stands still (its own failsafe stopped it, say after a link outage) where no
+            # maneuver is viable: setting off at U would break the invariant. Refuse, and say so.
+            if not self.refusing:
+                log.error("no avoidance maneuver is viable from where the vehicle stopped: not setting off")
+            self.refusing = True
+            heading = state.heading_rad if state is not None else 0.0
+            return Command(None, heading, set_mode), TickReport(self.phase, decision, state, age, event)
+        self.refusing = False
         if (
             self.phase.commanding
             and guided

@@ -36,7 +36,8 @@ from avoidd.world import KnownWorld
 
 log = logging.getLogger("avoidd.service")
 
-MSG_ATTITUDE, MSG_LOCAL_POSITION_NED, MSG_GLOBAL_POSITION_INT, MSG_HOME_POSITION = 30, 32, 33, 242
+MSG_HEARTBEAT, MSG_ATTITUDE, MSG_LOCAL_POSITION_NED, MSG_GLOBAL_POSITION_INT, MSG_HOME_POSITION = 0, 30, 32, 33, 242
+HEARTBEAT_LISTEN_HZ = 10.0
 CONTROL_QUEUE = 64
 GRAVITY_M_S2 = 9.80665
 PARAM_TIMEOUT_S = 10.0
@@ -415,7 +416,7 @@ class Service:
 
     async def _heartbeat(self) -> None:
         period = 1.0 / self.cfg.rates.heartbeat_hz
-        n = 0
+        n = intervals_due = 0
         while True:
             c = self.controller
             mode_index = _MODE_INDEX.get(c.last_decision.mode.value, 0) if c and c.last_decision else 0
@@ -425,11 +426,14 @@ class Service:
             for name in self._params_wanted:
                 if name not in self.params:
                     self._queue(self.conn.param_request_bytes(name))
-            if n % 10 == 0 and self.telemetry.heartbeat is not None:
+            if self.telemetry.heartbeat is not None and n >= intervals_due:
+                intervals_due = n + 10  # at once when the vehicle is heard, then every 10 heartbeats
                 rate = max(10.0, self.cfg.rates.tick_hz)
                 pos_msg = MSG_GLOBAL_POSITION_INT if self.cfg.position_source == "global" else MSG_LOCAL_POSITION_NED
                 self._queue(self.conn.message_interval_bytes(pos_msg, rate))
                 self._queue(self.conn.message_interval_bytes(MSG_ATTITUDE, rate))
+                # A mode change by the pilot must stop the setpoints at once: hear it within 0.1 s, not 1 s.
+                self._queue(self.conn.message_interval_bytes(MSG_HEARTBEAT, HEARTBEAT_LISTEN_HZ))
             n += 1
             await self.clock.sleep(period)
 

@@ -1,0 +1,47 @@
+# avoidd's configuration: `avoidd run --config /etc/avoidd/avoidd.yaml`
+# Every key is checked; an unknown key or a bad value stops the daemon with a one-line error (exit 2).
+
+# The autopilot's MAVLink link, as MAVProxy writes it: udpin:HOST:PORT, udpout:HOST:PORT,
+# tcp:HOST:PORT, tcpin:HOST:PORT, or a serial device /dev/ttyACM0[,BAUD] or /dev/ttyACM0:BAUD.
+connection: udpin:0.0.0.0:14550
+
+# Only telemetry from this system and component is listened to.
+autopilot: {flavour: ardupilot, type: copter, sysid: 1, compid: 1}
+
+# The known world: a scenario file's obstacles (paths are relative to this file).
+world: {scenario: ../examples/fig7_01_wall.yaml}
+
+# U, omega_max, T_d and epsilon: from the scenario, or given here. max_turn_rate_rad_s may be
+# from_autopilot (omega_max <= a_max / U from WPNAV_ACCEL or MPC_ACC_HOR); a lower limit read from
+# the autopilot always wins. tolerance_m: auto is (T_d + 7 tau) U with tau the tick period.
+vehicle: {speed_m_s: 10.0, max_turn_rate_rad_s: from_autopilot, delay_s: 0.1, tolerance_m: auto}
+
+# point_and_go: fly to `target` (x east, y north, metres); autopilot: watch the autopilot's own
+# mission and take over into GUIDED/OFFBOARD only for an avoidance maneuver.
+mission: point_and_go
+target: [4000.0, 2000.0]
+
+# The geodetic point of the local frame's (0, 0), or `home` (from HOME_POSITION).
+origin: {lat_deg: 47.397742, lon_deg: 8.545594, alt_m: 488.0}
+position_source: global        # GLOBAL_POSITION_INT, or local (LOCAL_POSITION_NED)
+
+rates: {tick_hz: 50, heartbeat_hz: 1}
+
+# copter/rover: velocity + yaw rate (SET_POSITION_TARGET_LOCAL_NED, type_mask 0x05C7);
+# plane: bank_angle (SET_ATTITUDE_TARGET) or heading (MAV_CMD_GUIDED_CHANGE_HEADING).
+setpoint: {profile: velocity_yaw_rate, frame: body_ned, backend: pymavlink}
+
+failsafe:
+  telemetry_timeout_s: 0.5     # older telemetry: fly the last viable maneuver open loop (still in GUIDED)
+  heartbeat_timeout_s: 3.0     # no heartbeat: stop commanding
+  send_failure_timeout_s: 10.0 # sending failing this long: exit non-zero (systemd restarts)
+  takeover_timeout_s: 3.0      # mission: autopilot, GUIDED not entered this long after asking: give up
+
+conformance:
+  speed_tolerance: 0.15        # |U measured - U| / U
+  turn_rate_tolerance: 0.2     # |omega measured - omega commanded| / omega_max
+  window_s: 2.0
+  on_departure: widen          # or refuse (never engage while the vehicle departs from the model)
+  close_rate_loop: true
+
+logging: {level: info}
