@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import random
 
-from shapely.geometry import Point
+from shapely.geometry import LineString, Point
 
 from avoidd.errors import ScenarioError
 from avoidd.scenario import Scenario, parse_scenario
@@ -86,7 +86,8 @@ def random_scenario(seed: int, vehicle: str = "aircraft", n_obstacles: int | Non
     heading = math.atan2(target[1], target[0]) + rng.uniform(-1.0, 1.0)
     obstacles: list[dict] = []
     placed: list[tuple[float, float, float]] = []
-    if head_on if head_on is not None else rng.random() < 0.3:
+    head_on_drawn = head_on if head_on is not None else rng.random() < 0.3
+    if head_on_drawn:
         # Straight at an obstacle, the target right behind it.
         d = rng.uniform(3.0, 6.0) * rc
         r = rng.uniform(0.3, 1.2) * rc
@@ -125,6 +126,8 @@ def random_scenario(seed: int, vehicle: str = "aircraft", n_obstacles: int | Non
         sc = parse_scenario(doc, doc["name"])
     except ScenarioError:
         return None
+    if head_on_drawn and not LineString([start, sc.target]).intersects(sc.obstacles[0].shape()):
+        return None  # the "head-on" obstacle does not block the straight line after all
     # The target must lie clear of every obstacle's hull, by a maneuver's width.
     t = Point(*sc.target)
     if any(o.shape().convex_hull.distance(t) < 2.0 * rc for o in sc.obstacles):

@@ -25,6 +25,10 @@ def point_segment_distance(px: float, py: float, ax: float, ay: float, bx: float
 CHUNK = 8  # edges per chunk of the bounding-box hierarchy
 
 
+def _first(pair: tuple[float, object]) -> float:
+    return pair[0]
+
+
 class EdgeSet:
     """The edges of a closed ring (or an open chain), for fast nearest-edge queries from one point.
 
@@ -34,7 +38,7 @@ class EdgeSet:
     found so far are scanned. `distances` answers many points at once.
     """
 
-    __slots__ = ("edges", "count", "_chunks", "_cb", "_arrays")
+    __slots__ = ("edges", "count", "_chunks", "_chunk_boxes", "_cb", "_groups", "_arrays")
 
     def __init__(self, xs: FloatArray, ys: FloatArray, closed: bool) -> None:
         xl = [float(v) for v in xs]
@@ -57,7 +61,19 @@ class EdgeSet:
             xs_c = [e[0] for e in ch] + [e[0] + e[2] for e in ch]
             ys_c = [e[1] for e in ch] + [e[1] + e[3] for e in ch]
             boxes.append((min(xs_c), min(ys_c), max(xs_c), max(ys_c)))
+        self._chunk_boxes = tuple(boxes)
         self._cb = np.array(boxes, dtype=np.float64).T.copy() if boxes else np.zeros((4, 0))
+        groups = []
+        for g in range(0, len(boxes), CHUNK):
+            members = tuple((k, boxes[k]) for k in range(g, min(g + CHUNK, len(boxes))))
+            gb = (
+                min(b[0] for _, b in members),
+                min(b[1] for _, b in members),
+                max(b[2] for _, b in members),
+                max(b[3] for _, b in members),
+            )
+            groups.append((gb, members))
+        self._groups = tuple(groups)
         self._arrays = (
             np.array(ax, dtype=np.float64),
             np.array(ay, dtype=np.float64),
@@ -84,21 +100,40 @@ class EdgeSet:
                 best = d
         return best
 
-    def distance(self, px: float, py: float) -> float:
-        """min over edges of d(P, edge)."""
+    def distance(self, px: float, py: float, limit: float = math.inf) -> float:
+        """min over edges of d(P, edge); any value >= `limit` when that minimum is >= `limit`.
+
+        Two levels of boxes (groups of chunks, chunks of edges) prune the scan:
+        a box farther than the best distance so far (or the limit) is skipped.
+        """
         if self.count <= 4 * CHUNK:
-            return math.sqrt(self._scan(self.edges, px, py, math.inf))
-        cb = self._cb
-        gx = np.maximum(np.maximum(cb[0] - px, px - cb[2]), 0.0)
-        gy = np.maximum(np.maximum(cb[1] - py, py - cb[3]), 0.0)
-        lower = gx * gx + gy * gy
-        order = np.argsort(lower)
-        best = math.inf
+            return math.sqrt(self._scan(self.edges, px, py, limit * limit))
+        best = limit * limit
+        scan = self._scan
         chunks = self._chunks
-        for k in order.tolist():
-            if lower[k] >= best:
+        groups = []
+        for (gx0, gy0, gx1, gy1), members in self._groups:
+            dx = gx0 - px if px < gx0 else px - gx1 if px > gx1 else 0.0
+            dy = gy0 - py if py < gy0 else py - gy1 if py > gy1 else 0.0
+            lb = dx * dx + dy * dy
+            if lb < best:
+                groups.append((lb, members))
+        groups.sort(key=_first)
+        for lb, members in groups:
+            if lb >= best:
                 break
-            best = self._scan(chunks[k], px, py, best)
+            cand = []
+            for k, (x0, y0, x1, y1) in members:
+                dx = x0 - px if px < x0 else px - x1 if px > x1 else 0.0
+                dy = y0 - py if py < y0 else py - y1 if py > y1 else 0.0
+                clb = dx * dx + dy * dy
+                if clb < best:
+                    cand.append((clb, k))
+            cand.sort(key=_first)
+            for clb, k in cand:
+                if clb >= best:
+                    break
+                best = scan(chunks[k], px, py, best)
         return math.sqrt(best)
 
     @staticmethod
@@ -121,30 +156,25 @@ class EdgeSet:
 
     def nearest(self, px: float, py: float) -> tuple[float, float, float, int]:
         """(distance, closest x, closest y, edge index) from P to the nearest edge."""
-        if self.count <= 4 * CHUNK:
-            order: list[int] = list(range(len(self._chunks)))
-            lower = None
-        else:
-            cb = self._cb
-            gx = np.maximum(np.maximum(cb[0] - px, px - cb[2]), 0.0)
-            gy = np.maximum(np.maximum(cb[1] - py, py - cb[3]), 0.0)
-            lower = (gx * gx + gy * gy).tolist()
-            order = sorted(range(len(lower)), key=lower.__getitem__)
+        # The pruned search finds the distance; one more scan of the chunks that can
+        # hold an edge at that distance finds the point.
+        d = self.distance(px, py)
+        reach = (d * (1.0 + 1e-12) + 1e-12) ** 2
         best, bx, by, bi = math.inf, px, py, -1
-        for k in order:
-            if lower is not None and lower[k] >= best:
-                break
+        for k, (x0, y0, x1, y1) in enumerate(self._chunk_boxes):
+            dx = x0 - px if px < x0 else px - x1 if px > x1 else 0.0
+            dy = y0 - py if py < y0 else py - y1 if py > y1 else 0.0
+            if dx * dx + dy * dy > reach:
+                continue
             base = k * CHUNK
-            for j, (ax, ay, dx, dy, il) in enumerate(self._chunks[k]):
-                rx = px - ax
-                ry = py - ay
-                t = (rx * dx + ry * dy) * il
+            for j, (ax, ay, ex, ey, il) in enumerate(self._chunks[k]):
+                t = ((px - ax) * ex + (py - ay) * ey) * il
                 t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
-                qx = ax + t * dx
-                qy = ay + t * dy
-                d = (px - qx) ** 2 + (py - qy) ** 2
-                if d < best:
-                    best, bx, by, bi = d, qx, qy, base + j
+                qx = ax + t * ex
+                qy = ay + t * ey
+                dd = (px - qx) ** 2 + (py - qy) ** 2
+                if dd < best:
+                    best, bx, by, bi = dd, qx, qy, base + j
         return math.sqrt(best), bx, by, bi
 
     def distances(self, xs: FloatArray, ys: FloatArray) -> FloatArray:

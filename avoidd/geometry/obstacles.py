@@ -46,7 +46,7 @@ class Obstacle(Protocol):
     @property
     def bounds(self) -> tuple[float, float, float, float]: ...
 
-    def distance(self, x: float, y: float) -> float: ...
+    def distance(self, x: float, y: float, limit: float = INF) -> float: ...
 
     def nearest(self, x: float, y: float) -> tuple[float, float, float]: ...
 
@@ -104,7 +104,7 @@ class Wall:
         """(P - M)^T R: positive inside the half plane (condition 1 with the sign turned)."""
         return (x - self.v0[0]) * self.normal[0] + (y - self.v0[1]) * self.normal[1]
 
-    def distance(self, x: float, y: float) -> float:
+    def distance(self, x: float, y: float, limit: float = INF) -> float:
         d = -self.depth(x, y)
         return d if d > 0.0 else 0.0
 
@@ -244,11 +244,12 @@ class Polygon:
                 return True
         return False
 
-    def distance(self, x: float, y: float) -> float:
+    def distance(self, x: float, y: float, limit: float = INF) -> float:
+        """d_Q(P); any value >= `limit` when d_Q(P) >= `limit`."""
         b = self._bounds
         if b[0] <= x <= b[2] and b[1] <= y <= b[3] and self.contains(x, y):
             return 0.0
-        return self._edges.distance(x, y)
+        return self._edges.distance(x, y, limit)
 
     def distances(self, xs: FloatArray, ys: FloatArray) -> FloatArray:
         """d_Q at many points (vectorised): 0 inside, else the nearest edge."""
@@ -339,7 +340,7 @@ class Circle:
         (cx, cy), r = self.center, self.radius
         return (cx - r, cy - r, cx + r, cy + r)
 
-    def distance(self, x: float, y: float) -> float:
+    def distance(self, x: float, y: float, limit: float = INF) -> float:
         d = math.hypot(x - self.center[0], y - self.center[1]) - self.radius
         return d if d > 0.0 else 0.0
 
@@ -367,7 +368,7 @@ class Circle:
         )
 
 
-SPLINE_ERROR_M = 0.25  # the largest distance between a spline and the polyline it is tested on
+SPLINE_ERROR_M = 1.0  # the largest distance between a spline and the polyline it is tested on
 
 
 @dataclass(frozen=True)
@@ -452,11 +453,14 @@ class Spline:
         b = self._bounds
         return b[0] <= x <= b[2] and b[1] <= y <= b[3] and self._edges.encloses(x, y)
 
-    def distance(self, x: float, y: float) -> float:
-        """A lower bound on d_S(P): the polyline distance less `error_m`, so within 2 error_m (0 inside a closed set)."""
+    def distance(self, x: float, y: float, limit: float = INF) -> float:
+        """A lower bound on d_S(P): the polyline distance less `error_m`, so within 2 error_m (0 inside a closed set).
+
+        Any value >= `limit` when the bound is >= `limit`.
+        """
         if self.contains(x, y):
             return 0.0
-        d = self._edges.distance(x, y) - self.error_m
+        d = self._edges.distance(x, y, limit + self.error_m) - self.error_m
         return d if d > 0.0 else 0.0
 
     def distances(self, xs: FloatArray, ys: FloatArray) -> FloatArray:
@@ -501,10 +505,11 @@ class Spline:
         return (s == 0.0 and j > 0) or (s == 1.0 and j < len(self.segments) - 1)
 
     def nearest(self, x: float, y: float) -> tuple[float, float, float]:
+        """The nearest point of the tested polyline (within 2 error_m of the curve's; see closest_point)."""
         if self.contains(x, y):
             return 0.0, x, y
-        cp = self.closest_point(x, y)
-        return cp.distance, cp.x, cp.y
+        d, qx, qy, _ = self._edges.nearest(x, y)
+        return max(d - self.error_m, 0.0), qx, qy
 
     def shape(self, extent_m: float = WALL_EXTENT_M) -> BaseGeometry:
         if self.closed:

@@ -44,7 +44,7 @@ def clearance(
     for i in idx:
         if bbox_distance(world.bounds_of(i), cx, cy) > cutoff:
             continue
-        d = obstacles[i].distance(cx, cy) - radius_m
+        d = obstacles[i].distance(cx, cy, cutoff) - radius_m
         if d < best:
             best = d
     return best
@@ -69,7 +69,7 @@ def collision_risk(
     for i in idx:
         if bbox_distance(world.bounds_of(i), x, y) > look:
             continue
-        d = obstacles[i].distance(x, y)
+        d = obstacles[i].distance(x, y, look)
         if d <= reach_m:
             return True
         if d <= look:

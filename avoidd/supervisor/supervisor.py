@@ -67,6 +67,7 @@ class SupervisorState:
     hood: tuple[int, ...] = ()
     next_release_check_s: float = -math.inf
     degraded_ticks: int = 0
+    memo: tuple[float, float, float] | None = None  # (t, left, right) clearances last computed exactly
 
 
 @dataclass(frozen=True, slots=True)
@@ -142,7 +143,7 @@ class Supervisor:
     @staticmethod
     def forget_neighbourhood(s: SupervisorState) -> SupervisorState:
         """Memory without the cached neighbourhood (its indices refer to the old world)."""
-        return replace(s, hood_center=None, hood=())
+        return replace(s, hood_center=None, hood=(), memo=None)
 
     def side_clearance(self, state: VehicleState, side: int, hood: tuple[int, ...], horizon_m: float) -> float:
         """Clearance of the left (+1) or right (-1) maneuver from `state` (> 0: viable)."""
@@ -168,6 +169,7 @@ class Supervisor:
         next_check = s.next_release_check_s
         degraded = False
         mode = s.mode
+        memo = None if mode.avoiding else s.memo
 
         released = False
         if mode.avoiding:
@@ -197,8 +199,20 @@ class Supervisor:
                 event, cmd, clr = Event.NO_RISK, u_m, NO_OBSTACLE_M
             else:
                 plus = arc(eff, u_m, tau, speed)
-                cl = self.side_clearance(plus, 1, local, horizon)
-                cr = self.side_clearance(plus, -1, local, horizon)
+                # Between ticks a maneuver centre moves at most 2U (U along the path, r_c omega <= U
+                # as it turns) and the plus states lie a step off the path, so a clearance c
+                # measured at t_ref is still at least c - 2U (t - t_ref) - 4U tau now. While that
+                # bound keeps both maneuvers clear of any threshold, nothing needs measuring.
+                lower = -math.inf
+                if memo is not None and not released:
+                    drift = 2.0 * speed * (t_s - memo[0]) + 4.0 * speed * tau
+                    lower = min(memo[1], memo[2]) - drift
+                if lower > k.hysteresis:
+                    cl = cr = lower
+                else:
+                    cl = self.side_clearance(plus, 1, local, horizon)
+                    cr = self.side_clearance(plus, -1, local, horizon)
+                    memo = (t_s, min(cl, horizon), min(cr, horizon))
                 if cl > VIABLE_M or cr > VIABLE_M:
                     lfail = cl <= VIABLE_M or (mode is Mode.FAIL_LEFT and cl <= k.hysteresis)
                     rfail = cr <= VIABLE_M or (mode is Mode.FAIL_RIGHT and cr <= k.hysteresis)
@@ -227,6 +241,7 @@ class Supervisor:
             hood,
             next_check,
             s.degraded_ticks + 1 if degraded else s.degraded_ticks,
+            memo if not new_mode.avoiding else None,
         )
         return s, Decision(cmd, new_mode, event, u_m, eff, clr, degraded)
 
