@@ -57,7 +57,7 @@ from shapely.geometry import Polygon as ShapelyPolygon
 from shapely.geometry import box as shapely_box
 from shapely.geometry.base import BaseGeometry
 
-from avoidd.geometry.measurement import EdgeSet, FloatArray, ring_contains, signed_area
+from avoidd.geometry.measurement import EdgeSet, FloatArray, ring_contains, rings_contain, signed_area
 from avoidd.geometry.obstacles import WALL_EXTENT_M, Circle, Obstacle, Polygon, Spline, Wall
 from avoidd.geometry.shadows import edge_shadow, extrusion_distance
 from avoidd.vehicle import VehicleState
@@ -65,6 +65,7 @@ from avoidd.world import KnownWorld
 
 RANGE_POLYGON_SIDES = 64
 SPLINE_QUAD_SEGS = 4
+MIN_CARVE_SHARE = 0.01  # an update that adds vertices must remove at least this share of the area
 
 
 def spline_outer_polygon(s: Spline) -> ShapelyPolygon:
@@ -131,11 +132,17 @@ class KnownPolygon:
         b = self._bounds
         return b[0] <= x <= b[2] and b[1] <= y <= b[3] and ring_contains(self._xs, self._ys, x, y)
 
-    def distance(self, x: float, y: float) -> float:
-        """d_Q(P): 0 inside, else the distance to the nearest edge."""
+    def distance(self, x: float, y: float, limit: float = math.inf) -> float:
+        """d_Q(P): 0 inside, else the distance to the nearest edge (any value >= `limit` beyond it)."""
         if self.contains(x, y):
             return 0.0
-        return self._edges.distance(x, y)
+        return self._edges.distance(x, y, limit)
+
+    def distances(self, xs: FloatArray, ys: FloatArray) -> FloatArray:
+        """d_Q at many points: 0 inside, else the nearest edge."""
+        d = self._edges.distances(xs, ys)
+        d[rings_contain(self._xs, self._ys, xs, ys)] = 0.0
+        return d
 
     def nearest(self, x: float, y: float) -> tuple[float, float, float]:
         if self.contains(x, y):
@@ -239,7 +246,12 @@ def observe(model: SensorModel, prev: MapState, x: float, y: float) -> MapState:
             continue
         if shapely.intersects(k, free):
             k2 = k.difference(free)
-            if abs(k2.area - k.area) > 1e-9 * max(k.area, 1.0) or k2.is_empty:
+            # Keep an update only when it removes a real share of the area (or adds few
+            # vertices): carving by every range polygon would otherwise pile up scallops
+            # beyond range. Skipping one is sound: k contains k2, which contains the obstacle.
+            removed = k.area - k2.area
+            grow = shapely.get_num_coordinates(k2) - shapely.get_num_coordinates(k)
+            if k2.is_empty or removed > MIN_CARVE_SHARE * k.area or (removed > 0.0 and grow <= 8):
                 k = k2
         known[i] = k
     return MapState(tuple(known), prev.updates + 1)
@@ -253,7 +265,7 @@ class ShadowMapping:
     obstacles whose approximation changed.
     """
 
-    def __init__(self, obstacles: tuple[Obstacle, ...], range_m: float, period_s: float = 0.1,
+    def __init__(self, obstacles: tuple[Obstacle, ...], range_m: float, period_s: float = 0.2,
                  cell_m: float = 2000.0) -> None:
         self.model = SensorModel(tuple(obstacles), range_m)
         self.period_s = period_s
