@@ -54,10 +54,16 @@ def plot_result(
     ys = list(tr.y) + [sc.target[1]]
     pad = 0.08 * max(max(xs) - min(xs), max(ys) - min(ys), 1.0)
     view = (min(xs) - pad, min(ys) - pad, max(xs) + pad, max(ys) + pad)
+    cx, cy = 0.5 * (view[0] + view[2]), 0.5 * (view[1] + view[3])
     for o in sc.obstacles:
         b = o.bounds
         if all(math.isfinite(v) for v in b):
             view = (min(view[0], b[0] - pad), min(view[1], b[1] - pad), max(view[2], b[2] + pad), max(view[3], b[3] + pad))
+        elif isinstance(o, Wall):
+            # A wall is unbounded: take in the part of it nearest the flight, and a margin beyond.
+            _, qx, qy = o.nearest(cx, cy)
+            qx, qy = qx + 2 * pad * o.normal[0], qy + 2 * pad * o.normal[1]
+            view = (min(view[0], qx - pad), min(view[1], qy - pad), max(view[2], qx + pad), max(view[3], qy + pad))
     fig, ax = plt.subplots(figsize=(7.0, 7.0), dpi=110)
     for o in sc.obstacles:
         _draw_obstacle(ax, o, view)
@@ -101,7 +107,9 @@ def plot_result(
     status = "reached" if result.reached else "not reached"
     if result.collided:
         status += ", COLLISION"
-    ax.set_title(title or f"{sc.name}: {status}, {result.time_s:.1f} s, min clearance {result.min_clearance_m:.0f} m")
+    ax.set_title(
+        title or f"{sc.name}\n{status}, {result.time_s:.1f} s, min clearance {result.min_clearance_m:.0f} m", fontsize=10
+    )
     ax.grid(True, linewidth=0.3)
     ax.legend(loc="best", fontsize=8)
     fig.tight_layout()

@@ -22,7 +22,7 @@ import numpy as np
 from avoidd.scenario import Scenario
 from avoidd.supervisor.modes import Mode
 from avoidd.supervisor.supervisor import Supervisor
-from avoidd.vehicle import DelayLine, VehicleState, arc
+from avoidd.vehicle import DelayLine, VehicleState, arc, wrap_angle
 from avoidd.world import KnownWorld
 
 TRAJECTORY_HEADER = ("t", "x", "y", "theta", "mode", "omega_cmd")
@@ -60,6 +60,18 @@ class SimulationResult:
     def ok(self) -> bool:
         return self.reached and not self.collided
 
+    def max_maneuver_turn_rad(self) -> float:
+        """The most the heading turned within one avoidance maneuver: past 2 pi it loitered on a circle."""
+        tr = self.trajectory
+        best = total = 0.0
+        for i in range(1, len(tr)):
+            if tr.mode[i].avoiding and tr.mode[i] is tr.mode[i - 1]:
+                total += abs(wrap_angle(tr.theta[i] - tr.theta[i - 1]))
+                best = max(best, total)
+            else:
+                total = 0.0
+        return best
+
     def summary(self) -> dict[str, object]:
         sc = self.scenario
         straight = math.hypot(sc.target[0] - sc.start.x_m, sc.target[1] - sc.start.y_m)
@@ -74,6 +86,7 @@ class SimulationResult:
             "detour_ratio": round(self.time_s / straight_s, 6) if straight_s > 0 else None,
             "mode_time_s": {k: round(v, 6) for k, v in self.mode_time_s.items()},
             "mode_transitions": self.transitions,
+            "max_turn_in_one_maneuver_rad": round(self.max_maneuver_turn_rad(), 3),
             "degraded_ticks": self.degraded_ticks,
             "steps": len(self.trajectory),
             "speedup_x_real_time": round(self.time_s / self.wall_time_s, 1) if self.wall_time_s > 0 else None,

@@ -32,6 +32,18 @@ def point_and_go(state: VehicleState, target: tuple[float, float], limits: Vehic
 
     `state` is the state at which the command takes effect (now + T_d), so the
     delay does not make the loop overshoot.
+
+    One gap closed: a target inside the turning circle on its own side can
+    never be reached by turning towards it (the vehicle circles it for ever,
+    which the thesis' controller does). Then the command is to fly straight
+    until the target has left that circle, and turn only after.
     """
     err = wrap_angle(bearing_rad(state, target) - state.heading_rad)
+    if abs(err) > 2.0 * limits.step_s * limits.max_turn_rate_rad_s:
+        rc = limits.turn_radius_m
+        side = 1.0 if err > 0.0 else -1.0
+        cx = state.x_m - side * rc * math.sin(state.heading_rad)
+        cy = state.y_m + side * rc * math.cos(state.heading_rad)
+        if math.hypot(target[0] - cx, target[1] - cy) < rc:
+            return 0.0
     return clamp_turn_rate(err / (2.0 * limits.step_s), limits)
