@@ -92,7 +92,7 @@ def make_emulator(args: argparse.Namespace) -> tuple[Emulator, str]:
 
 
 async def _serve(emu: Emulator, address: str, quiet: bool) -> None:
-    task = asyncio.create_task(emu.serve(address))
+    task = await emu.start(address)
     host, port = await emu.wait_ready()
     if not quiet:
         print(

@@ -57,6 +57,7 @@ class Emulator:
         self._endpoint: Endpoint | None = None
         self._t0_s: float | None = None
         self._ready = asyncio.Event()
+        self._datagram = True
 
     # -- what the daemon's --sim and the tests read ---------------------------------------------------
     @property
@@ -100,6 +101,7 @@ class Emulator:
     async def serve(self, address: str | Address) -> None:
         """Open `address` (a MAVProxy connection string) and fly until cancelled."""
         addr = parse_address(address) if isinstance(address, str) else address
+        self._datagram = addr.scheme.startswith("udp")
         endpoint = await open_endpoint(addr, self._on_receive)
         self._endpoint = endpoint
         self.local_address = endpoint.local_address
@@ -118,18 +120,25 @@ class Emulator:
 
     run = serve
 
-    @asynccontextmanager
-    async def running(self, address: str | Address) -> AsyncIterator[Emulator]:
-        """``async with emu.running("udpout:127.0.0.1:14550"):`` serve in a task, stop it on exit."""
+    async def start(self, address: str | Address) -> asyncio.Task[None]:
+        """Serve `address` in a task, returned once the transport is open; raises what `serve` raised if it failed."""
         task = asyncio.create_task(self.serve(address))
         ready = asyncio.create_task(self._ready.wait())
         try:
             await asyncio.wait({task, ready}, return_when=asyncio.FIRST_COMPLETED)
-            if task.done():
-                task.result()  # raises what serve raised (e.g. the port is taken)
-            yield self
         finally:
             ready.cancel()
+        if task.done():
+            task.result()  # e.g. InputError: the port is taken
+        return task
+
+    @asynccontextmanager
+    async def running(self, address: str | Address) -> AsyncIterator[Emulator]:
+        """``async with emu.running("udpout:127.0.0.1:14550"):`` serve in a task, stop it on exit."""
+        task = await self.start(address)
+        try:
+            yield self
+        finally:
             task.cancel()
             try:
                 await task
@@ -145,7 +154,7 @@ class Emulator:
     def _on_receive(self, data: bytes, source: object) -> None:
         now = self.now_s()
         self.vehicle.advance_to(now)
-        replies = self.link.receive(data, source, now)
+        replies = self.link.receive(data, source, now, datagram=self._datagram)
         if self._endpoint is not None:
             for buf in replies:
                 self._endpoint.send(buf)

@@ -147,17 +147,24 @@ class VehicleLink:
         self._altitude_m = FLIGHT_ALTITUDE_M[self.flavour.vehicle_type]
 
     # -- the two entry points -------------------------------------------------------------------------
-    def receive(self, data: bytes, source: object, now_s: float) -> list[bytes]:
-        """Decode `data` from `source`, act on it at `now_s`, and return the encoded replies."""
+    def receive(self, data: bytes, source: object, now_s: float, *, datagram: bool = False) -> list[bytes]:
+        """Decode `data` from `source`, act on it at `now_s`, and return the encoded replies.
+
+        With `datagram` (UDP) a message never spans two packets, so bytes left
+        over at the end of one are dropped (counted as bad_data) instead of
+        swallowing the start of the next.
+        """
         parser = self._parsers.get(source)
         if parser is None:
-            parser = self._parsers[source] = mavlink.MAVLink(None, srcSystem=255, srcComponent=0)
-            parser.robust_parsing = True
+            parser = self._parsers[source] = _parser()
         try:
             msgs = parser.parse_buffer(data) or []
         except mavlink.MAVError:
             self.counters["bad_data"] += 1
             msgs = []
+        if datagram and parser.buf_len() > 0:
+            self.counters["bad_data"] += 1
+            self._parsers[source] = _parser()
         for msg in msgs:
             self._dispatch(msg, now_s)
         return self._outbox.take()
@@ -497,6 +504,12 @@ class VehicleLink:
                 round(now_s * 1e6),
             )
         )
+
+
+def _parser() -> mavlink.MAVLink:
+    p = mavlink.MAVLink(None, srcSystem=255, srcComponent=0)
+    p.robust_parsing = True
+    return p
 
 
 def _ms(t_s: float) -> int:

@@ -1,0 +1,87 @@
+"""sim-bridge on the command line: bad input is one line and exit 2; a real process is seen by a pymavlink GCS."""
+
+from __future__ import annotations
+
+import asyncio
+import socket
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from sim_bridge.cli import main
+from tests.sim_bridge.mavclient import MavClient
+from tests.sim_bridge.worlds import FENCED_DOC
+
+
+@pytest.fixture
+def scenario_file(tmp_path: Path) -> Path:
+    p = tmp_path / "fenced.yaml"
+    p.write_text(yaml.safe_dump(FENCED_DOC))
+    return p
+
+
+@pytest.mark.parametrize(
+    ("args", "names"),
+    [
+        (["missing.yaml"], "missing.yaml"),
+        (["{s}", "--connect", "udpout:127.0.0.1"], "--connect"),
+        (["{s}", "--connect", "udpout:127.0.0.1:99999"], "--connect"),
+        (["{s}", "--origin", "95,8"], "--origin"),
+        (["{s}", "--speedup", "0"], "--speedup"),
+        (["{s}", "--rate-hz", "-5"], "--rate-hz"),
+        (["{s}", "--autopilot", "inav"], "--autopilot"),
+        (["{s}", "--autopilot", "ardupilot", "--type", "plane", "--mode", "hold"], "--mode"),
+        (["{s}", "--accel-limit", "-1"], "--accel-limit"),
+    ],
+)
+def test_bad_input_is_one_line_naming_it_and_exit_2(args, names, scenario_file, capsys):
+    argv = [a.format(s=scenario_file) for a in args]
+    with pytest.raises(SystemExit) as e:
+        raise SystemExit(main(argv))
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and names in err and "Traceback" not in err
+
+
+def test_a_port_in_use_is_one_line_and_exit_2(scenario_file, capsys):
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as taken:
+        taken.bind(("127.0.0.1", 0))
+        port = taken.getsockname()[1]
+        assert main([str(scenario_file), "--connect", f"udpin:127.0.0.1:{port}"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--connect" in err and "cannot open" in err
+
+
+@pytest.mark.asyncio
+async def test_the_console_script_runs_and_is_seen(scenario_file):
+    client = await MavClient.open()
+    proc = await asyncio.create_subprocess_exec(
+        sys.executable,
+        "-m",
+        "sim_bridge",
+        str(scenario_file),
+        "--autopilot",
+        "ardupilot",
+        "--type",
+        "rover",
+        "--connect",
+        f"udpout:127.0.0.1:{client.port}",
+        "--speedup",
+        "5",
+        "--quiet",
+        stderr=subprocess.PIPE,
+    )
+    try:
+        async with asyncio.timeout(15.0):
+            hb = await client.wait_for("HEARTBEAT", timeout_s=15.0)
+            assert (hb.type, hb.custom_mode) == (10, 15)  # GROUND_ROVER, GUIDED
+            gp = await client.wait_for("GLOBAL_POSITION_INT")
+            assert gp.hdg == 9000
+    finally:
+        client.close()
+        proc.terminate()
+        await proc.wait()
+    assert proc.returncode is not None
