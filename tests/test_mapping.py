@@ -1,0 +1,107 @@
+"""Knowledge updates (eq. 6.1): over-approximation, only shrinking, nothing invented; the sensing block."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from shapely.geometry import Polygon as SPoly
+
+from avoidd.cli import main
+from avoidd.geometry.obstacles import Circle, Polygon, spline_from_coefficients
+from avoidd.mapping import MapState, SensorModel, observe, spline_outer_error_m, spline_outer_polygon
+
+
+def _star(cx: float, cy: float, r: float, n: int, wobble: list[float]) -> Polygon:
+    pts = [(cx + r * (0.6 + 0.4 * wobble[i % len(wobble)]) * math.cos(2 * math.pi * i / n),
+            cy + r * (0.6 + 0.4 * wobble[i % len(wobble)]) * math.sin(2 * math.pi * i / n)) for i in range(n)]
+    return Polygon(tuple(pts))
+
+
+worlds = st.lists(
+    st.tuples(st.floats(-6000, 6000), st.floats(-6000, 6000), st.floats(200, 900),
+              st.lists(st.floats(0, 1), min_size=3, max_size=6)),
+    min_size=1, max_size=4,
+)
+paths = st.lists(st.tuples(st.floats(-8000, 8000), st.floats(-8000, 8000)), min_size=1, max_size=5)
+
+
+@settings(max_examples=25, deadline=None)
+@given(worlds, paths)
+def test_knowledge_contains_truth_only_shrinks_and_invents_nothing(world, path) -> None:  # type: ignore[no-untyped-def]
+    obs = tuple(_star(cx, cy, r, 12, w) for cx, cy, r, w in world)
+    model = SensorModel(obs, 2500.0)
+    state = MapState(tuple(None for _ in obs))
+    for x, y in path:
+        if any(o.contains(x, y) for o in obs):
+            continue
+        new = observe(model, state, x, y)
+        for i, (k_old, k_new) in enumerate(zip(state.known, new.known, strict=True)):
+            real = SPoly(obs[i].points)
+            if k_new is None:
+                assert k_old is None
+                continue
+            assert k_new.buffer(1e-6).contains(real), "over-approximation"
+            if k_old is not None:
+                assert k_new.difference(k_old).area <= 1e-6 * max(k_old.area, 1.0), "only shrinks"
+            else:
+                # seen for the first time: some of it is within range of here
+                assert obs[i].distance(x, y) <= 2500.0
+        state = new
+
+
+def test_an_obstacle_out_of_range_is_not_known() -> None:
+    model = SensorModel((Circle((0.0, 0.0), 300.0), Circle((20000.0, 0.0), 300.0)), 2500.0)
+    st1 = observe(model, MapState((None, None)), 2000.0, 0.0)
+    assert st1.known[0] is not None and st1.known[1] is None
+
+
+def test_spline_outer_polygon_contains_the_curve_within_its_bound() -> None:
+    s = spline_from_coefficients([[[0, 0, 1000, 0], [0, 600, 0, 0]], [[0, -300, 300, 1000], [0, -600, 600, 600]]], False)
+    poly = spline_outer_polygon(s)
+    bound = spline_outer_error_m(s)
+    from shapely.geometry import LineString, Point
+    dense = []
+    for seg in s.segments:
+        for k in range(2049):
+            dense.append(seg.point(k / 2048))
+    assert all(poly.buffer(1e-9).contains(Point(p)) for p in dense[::7])
+    curve = LineString(dense)
+    assert max(curve.distance(Point(c)) for c in poly.exterior.coords) <= bound + 1e-3
+
+
+BASE = """
+vehicle: {speed_m_s: 300.0, max_turn_rate_rad_s: 0.3, delay_s: 0.02, step_s: 0.01}
+start: [0.0, 0.0, 0.0]
+target: [5000.0, 0.0]
+"""
+
+
+@pytest.mark.parametrize(
+    ("sensing", "needle"),
+    [
+        ("sensing: {}", "sensing.range_m"),
+        ("sensing: {range_m: -5}", "sensing.range_m"),
+        ("sensing: {range_m: 1500}", "sensing.range_m"),
+        ("sensing: {range_m: 2500, fov_deg: 90}", "sensing.fov_deg"),
+        ("sensing: {range_m: 2500, allow_short_range: 3}", "sensing.allow_short_range"),
+    ],
+)
+def test_bad_sensing_exits_2_with_one_line(tmp_path, capsys, sensing: str, needle: str) -> None:  # type: ignore[no-untyped-def]
+    f = tmp_path / "s.yaml"
+    f.write_text(BASE + sensing + "\n")
+    assert main(["simulate", str(f), "--out", str(tmp_path / "o"), "--no-plot"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and needle in err and str(f) in err
+
+
+def test_short_range_with_override_only_warns(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    f = tmp_path / "s.yaml"
+    f.write_text(BASE + "sensing: {range_m: 1500, allow_short_range: true}\n")
+    with pytest.warns(UserWarning, match="range_m"):
+        from avoidd.scenario import load_scenario
+
+        sc = load_scenario(f)
+    assert sc.sensing is not None and sc.sensing.range_m == 1500.0
