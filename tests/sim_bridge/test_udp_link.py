@@ -266,3 +266,13 @@ async def test_malformed_bytes_and_other_systems_are_dropped_and_counted():
         c.send(command(c, 31000))
         await c.wait_for("COMMAND_ACK")
         assert emu.counters["not_for_us"] == 1 and emu.counters.get("bad_data", 0) >= 1
+
+
+@pytest.mark.asyncio
+async def test_tilt_coupling_shows_in_the_measured_yaw_rate():
+    from sim_bridge import Effects
+
+    async with linked(speedup=5.0, autopilot="ardupilot", effects=Effects(tilt_coupling=True)) as (emu, c):
+        c.send(yaw_rate_setpoint(c, 0.2))
+        att = await c.wait_for("ATTITUDE", lambda m: m.yawspeed > 0.0)
+        assert att.yawspeed > 0.2 * 1.1  # about 15 % faster than commanded at 10 m/s
