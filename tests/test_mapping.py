@@ -59,7 +59,8 @@ def test_an_obstacle_out_of_range_is_not_known() -> None:
 
 
 def test_spline_outer_polygon_contains_the_curve_within_its_bound() -> None:
-    s = spline_from_coefficients([[[0, 0, 1000, 0], [0, 600, 0, 0]], [[0, -300, 300, 1000], [0, -600, 600, 600]]], False)
+    segs = [[[0, 0, 1000, 0], [0, 600, 0, 0]], [[0, -300, 300, 1000], [0, -600, 600, 600]]]
+    s = spline_from_coefficients(segs, False)
     poly = spline_outer_polygon(s)
     bound = spline_outer_error_m(s)
     from shapely.geometry import LineString, Point

@@ -51,7 +51,8 @@ def test_figure_6_3_shadow_polygon_steps() -> None:
         r1 = math.hypot(q[0] - BELOW[0], q[1] - BELOW[1])
         assert r1 == pytest.approx(r0 + d)
         # on the ray from the vehicle through the vertex
-        assert (p[0] - BELOW[0]) * (q[1] - BELOW[1]) - (p[1] - BELOW[1]) * (q[0] - BELOW[0]) == pytest.approx(0.0, abs=1e-9)
+        cr = (p[0] - BELOW[0]) * (q[1] - BELOW[1]) - (p[1] - BELOW[1]) * (q[0] - BELOW[0])
+        assert cr == pytest.approx(0.0, abs=1e-9)
     poly = Polygon(sh)
     assert poly.is_valid and poly.contains(Polygon(SQUARE))
 
