@@ -35,7 +35,7 @@ from avoidd.supervisor.guards import center  # noqa: E402
 from avoidd.supervisor.mission import point_and_go  # noqa: E402
 from avoidd.supervisor.modes import Mode  # noqa: E402
 from avoidd.vehicle import VehicleLimits, arc  # noqa: E402
-from tests.worlds import random_valid_scenario  # noqa: E402
+from avoidd.worldgen import random_valid_scenario  # noqa: E402
 
 THESIS = VehicleLimits(300.0, 0.3, 0.02, 0.01, 27.0)
 

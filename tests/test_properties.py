@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from avoidd import simulate
 from tests.swept import assert_no_collision
 from tests.test_supervisor import assert_invariant_independently, flicker_count
-from tests.worlds import random_valid_scenario
+from avoidd.worldgen import random_valid_scenario
 
 
 def bounded_time_s(sc) -> float:  # type: ignore[no-untyped-def]

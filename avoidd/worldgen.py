@@ -1,4 +1,4 @@
-"""Random worlds that satisfy the thesis' assumptions, as scenario documents (for tests and benchmarks).
+"""Random worlds that satisfy the thesis' assumptions, as scenario documents (tests, benchmarks, campaigns).
 
 Obstacles: circles, convex polygons, non-convex polygons (stars, notched
 boxes), closed spline sets and walls, placed so that theorem 3's separation
