@@ -361,6 +361,10 @@ def _check(r: _R, cfg: Config) -> Config:
         cfg = _replace(cfg, target=cfg.scenario.target)
     if cfg.setpoint.backend == "mavsdk" and cfg.autopilot.flavour is not Autopilot.PX4:
         raise r.fail("setpoint.backend", "mavsdk drives PX4 offboard; use autopilot.flavour: px4 or backend: pymavlink")
+    if cfg.setpoint.backend == "mavsdk":
+        # Reserved: MAVSDK's offboard plugin needs its own link to the autopilot (mavsdk_server); until it is
+        # wired in, PX4 offboard goes through pymavlink with the same setpoint (body velocity + yaw rate).
+        raise r.fail("setpoint.backend", "mavsdk is not implemented yet; PX4 offboard works with backend: pymavlink")
     plane = cfg.autopilot.type is VehicleType.PLANE
     if plane and cfg.setpoint.profile == "velocity_yaw_rate":
         # ArduPlane ignores velocity setpoints in GUIDED: a plane flies a bank angle (or a heading target).

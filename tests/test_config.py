@@ -104,6 +104,7 @@ def test_from_autopilot_turn_rate_is_accepted_and_unknown_until_read() -> None:
         (with_(setpoint={"profile": "bank_angle"}), "setpoint.profile", "for planes"),
         (with_(setpoint={"frame": "ecef"}), "setpoint.frame", "body_ned"),
         (with_(setpoint={"backend": "mavsdk"}), "setpoint.backend", "px4"),
+        (with_(setpoint={"backend": "mavsdk"}, autopilot={"flavour": "px4"}), "setpoint.backend", "not implemented"),
         (with_(failsafe={"telemetry_timeout_s": -1}), "failsafe.telemetry_timeout_s", "positive"),
         (with_(failsafe={"heartbeat_s": 1}), "failsafe.heartbeat_s", "unknown key"),
         (with_(conformance={"on_departure": "ignore"}), "conformance.on_departure", "widen, refuse"),
@@ -149,7 +150,5 @@ def test_run_with_a_bad_config_exits_2_with_one_line(
 
 def test_the_example_config_in_systemd_is_valid() -> None:
     p = Path(__file__).parent.parent / "systemd" / "avoidd.example.yaml"
-    if not p.exists():
-        pytest.skip("no example configuration")
     cfg = load_config(p)
-    assert cfg.connection
+    assert cfg.connection == "udpin:0.0.0.0:14550" and cfg.scenario is not None
