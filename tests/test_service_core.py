@@ -114,9 +114,10 @@ def test_conformance_within_bounds_changes_nothing() -> None:
 
 def test_age_estimator_measures_delay_beyond_the_fastest_and_survives_a_restart() -> None:
     a = AgeEstimator()
-    assert a.sample_time(10.0, 0) == 10.0
-    assert a.sample_time(10.03, 20) == pytest.approx(10.02, abs=1e-3)  # 10 ms late: the sample is dated by its stamp
-    assert a.sample_time(10.5, 0) == pytest.approx(10.5)  # the vehicle rebooted: time_boot_ms went back
+    assert a.sample_time(70.0, 60_000) == 70.0
+    assert a.sample_time(70.03, 60_020) == pytest.approx(70.02, abs=1e-3)  # 10 ms late: dated by its stamp
+    assert a.sample_time(70.05, 60_010) == pytest.approx(70.01, abs=1e-3)  # reordered: an older sample
+    assert a.sample_time(75.0, 0) == pytest.approx(75.0)  # the vehicle rebooted: time_boot_ms went back
 
 
 class FailingTransport:
