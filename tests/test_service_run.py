@@ -19,7 +19,7 @@ SHORT = """
 name: short_hop
 vehicle: {speed_m_s: 10.0, max_turn_rate_rad_s: 0.25, delay_s: 0.1, step_s: 0.05}
 start: [0.0, 0.0, 0.0]
-target: [50.0, 30.0]
+target: [60.0, 5.0]
 arrival_radius_m: 10.0
 max_time_s: 30.0
 obstacles:
@@ -55,7 +55,7 @@ async def test_avoidd_run_flies_the_emulator_and_stops_cleanly_on_sigterm(tmp_pa
         async with asyncio.timeout(40.0), emu.running(f"udpout:127.0.0.1:{port}"):
             while True:
                 p = emu.pose
-                if math.hypot(p.x_m - 50.0, p.y_m - 30.0) <= 10.0:
+                if math.hypot(p.x_m - 60.0, p.y_m - 5.0) <= 10.0:
                     break
                 assert proc.returncode is None, "the daemon died"
                 await asyncio.sleep(0.1)
