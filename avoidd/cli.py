@@ -75,6 +75,14 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     )
 
 
+def _cmd_campaign(args: argparse.Namespace) -> int:
+    from avoidd.campaign_report import run
+
+    s = run(args.n, args.seed, args.kind, args.out, workers=args.workers, scheduler=args.scheduler,
+            time_scale=args.time_scale, plot=not args.no_plot, quiet=args.quiet)
+    return EXIT_FAILED if s["collisions"] or s["errors"] else EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="avoidd", description="Collision-avoidance supervisor for fixed-speed vehicles (unicycle model).")
     sub = p.add_subparsers(dest="command", required=False, parser_class=_Parser)
@@ -99,6 +107,19 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--disarmed", action="store_true", help="tick while disarmed too (default: armed only)")
     rep.add_argument("--no-plot", action="store_true", help="skip plot.png")
     rep.set_defaults(func=_cmd_replay)
+    cam = sub.add_parser("campaign", help="Monte Carlo: fly N random valid worlds, check each independently, report")
+    cam.add_argument("--n", type=int, default=1000, help="number of worlds (default 1000)")
+    cam.add_argument("--seed", type=int, default=0, help="first world's seed (default 0)")
+    cam.add_argument("--kind", choices=("known", "sensing", "mixed"), default="mixed",
+                     help="known worlds, partially known (sensing, shadow mapping), or half of each (default)")
+    cam.add_argument("--workers", type=int, help="local processes (default: one per CPU)")
+    cam.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask distributed scheduler (tcp://host:port)")
+    cam.add_argument("--out", default="out/campaign", help="output directory (default out/campaign)")
+    cam.add_argument("--time-scale", type=float, default=1.0,
+                     help="scale each world's max_time_s (below 1 makes arrivals fail, to test the failure path)")
+    cam.add_argument("--no-plot", action="store_true", help="skip histograms.png and the worst-case plots")
+    cam.add_argument("--quiet", action="store_true", help="no progress bar")
+    cam.set_defaults(func=_cmd_campaign)
     return p
 
 
