@@ -22,7 +22,7 @@ from avoidd.replay import load_world, replay
 from avoidd.tlog import read_tlog
 
 ROOT = Path(__file__).resolve().parents[1]
-DEFAULT_TLOG = "/work/shared/data/tlogs/arducopter-2015-flight.tlog"
+DEFAULT_TLOG = str(Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "tlogs" / "arducopter-2015-flight.tlog")
 
 
 def pymavlink_rate(path: str) -> tuple[int, float]:

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import os
+from pathlib import Path
 
 from avoidd.geometry.obstacles import Circle, Polygon, Spline, Wall, spline_from_coefficients
 from avoidd.vehicle import VehicleLimits
@@ -62,3 +64,20 @@ BEAN = spline_from_coefficients(
     ],
     closed=True,
 )
+
+
+def _find_tlogs() -> Path:
+    """The shared sample tlogs: beside the checkout (as CI lays them), else the workplace's copy."""
+    root = Path(__file__).resolve().parent.parent
+    for cand in (root.parent / "shared" / "data" / "tlogs", Path("/work/shared/data/tlogs")):
+        if (cand / "arducopter-2015-flight.tlog").is_file():
+            return cand
+    return root.parent / "shared" / "data" / "tlogs"
+
+
+# The three public logs of ../shared/data/tlogs (see its README). Tests that need them are
+# skipped only where the folder is absent, and never in CI, where it must be there.
+TLOGS = _find_tlogs()
+TLOGS_MISSING = not (TLOGS / "arducopter-2015-flight.tlog").is_file()
+if TLOGS_MISSING and os.environ.get("CI"):
+    raise RuntimeError(f"CI: the shared sample tlogs are missing (looked in {TLOGS})")

@@ -14,9 +14,9 @@ from avoidd.frames import GeoOrigin, yaw_from_heading
 from avoidd.replay import load_world, replay
 from avoidd.tlog import encode_record
 
-TLOGS = Path("/work/shared/data/tlogs")
+from tests.common import TLOGS, TLOGS_MISSING
 DATA = Path(__file__).parent / "data"
-needs_tlogs = pytest.mark.skipif(not TLOGS.is_dir(), reason="the shared sample tlogs are not on this machine")
+needs_tlogs = pytest.mark.skipif(TLOGS_MISSING, reason="the shared sample tlogs (../shared/data/tlogs) are not on this machine")
 SLOW_COPTER = {"speed_m_s": 5.0}
 
 

@@ -10,8 +10,8 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from avoidd.tlog import TlogStats, TlogWriter, encode_record, read_tlog
 
-TLOGS = Path("/work/shared/data/tlogs")
-needs_tlogs = pytest.mark.skipif(not TLOGS.is_dir(), reason="the shared sample tlogs are not on this machine")
+from tests.common import TLOGS, TLOGS_MISSING
+needs_tlogs = pytest.mark.skipif(TLOGS_MISSING, reason="the shared sample tlogs (../shared/data/tlogs) are not on this machine")
 
 
 def _read(path: Path) -> TlogStats:
