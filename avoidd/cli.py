@@ -29,11 +29,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     for path in args.scenario:
         sc = load_scenario(path)
         out = Path(args.out) if len(args.scenario) == 1 else Path(args.out) / Path(path).stem
-        if sc.sensing is None:
-            result = simulate(sc)
-            write_outputs(result, out, plot=not args.no_plot)
-        else:
-            result = _simulate_sensing(sc, out, plot=not args.no_plot)
+        result = simulate(sc)  # through shadow mapping when the scenario has `sensing`
+        write_outputs(result, out, plot=not args.no_plot)
         s = result.summary()
         status = "reached" if result.reached else "NOT reached"
         if result.collided:
@@ -45,23 +42,6 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         if not result.ok:
             worst = EXIT_FAILED
     return worst
-
-
-def _simulate_sensing(sc: object, out: Path, plot: bool) -> object:
-    """A partially known world (chapter 6): fly with shadow mapping, write known_obstacles.geojson too."""
-    import json
-
-    from avoidd.mapping import ShadowMapping
-    from avoidd.plot import plot_result
-    from avoidd.simulate import simulate, write_outputs
-
-    knowledge = ShadowMapping(sc.obstacles, sc.sensing.range_m, cell_m=sc.world().cell_m)  # type: ignore[attr-defined]
-    result = simulate(sc, knowledge=knowledge)  # type: ignore[arg-type]
-    write_outputs(result, out, plot=False)
-    (out / "known_obstacles.geojson").write_text(json.dumps(knowledge.geojson()) + "\n", encoding="utf-8")
-    if plot:
-        plot_result(result, out / "plot.png", known=knowledge.state.known)
-    return result
 
 
 def _cmd_replay(args: argparse.Namespace) -> int:

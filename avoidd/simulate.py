@@ -55,6 +55,7 @@ class SimulationResult:
     transitions: int
     degraded_ticks: int
     wall_time_s: float
+    knowledge: Knowledge | None = None  # the world model flown through, when it was not the known world
 
     @property
     def ok(self) -> bool:
@@ -163,6 +164,10 @@ def simulate(
     """
     lim = scenario.limits
     world = scenario.world()
+    if knowledge is None and scenario.sensing is not None:
+        from avoidd.mapping import ShadowMapping
+
+        knowledge = ShadowMapping(scenario.obstacles, scenario.sensing.range_m, cell_m=world.cell_m)
     known = knowledge.initial_world(scenario.start) if knowledge is not None else world
     sup = supervisor or Supervisor(known, lim, scenario.target)
     tau = lim.step_s
@@ -223,6 +228,7 @@ def simulate(
         transitions,
         s.degraded_ticks,
         wall,
+        knowledge,
     )
 
 
@@ -237,8 +243,12 @@ def write_outputs(result: SimulationResult, out_dir: str | Path, plot: bool = Tr
         for row in zip(tr.t, tr.x, tr.y, tr.theta, tr.mode, tr.omega_cmd, strict=True):
             w.writerow((f"{row[0]:.6f}", f"{row[1]:.6f}", f"{row[2]:.6f}", f"{row[3]:.9f}", row[4].value, f"{row[5]:.9f}"))
     (out / "summary.json").write_text(json.dumps(result.summary(), indent=2) + "\n", encoding="utf-8")
+    mapping = result.knowledge
+    known = getattr(getattr(mapping, "state", None), "known", ())
+    if mapping is not None and hasattr(mapping, "geojson"):
+        (out / "known_obstacles.geojson").write_text(json.dumps(mapping.geojson()) + "\n", encoding="utf-8")
     if plot:
         from avoidd.plot import plot_result
 
-        plot_result(result, out / "plot.png")
+        plot_result(result, out / "plot.png", known=known)
     return out
