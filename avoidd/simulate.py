@@ -169,7 +169,7 @@ def simulate(
 
         knowledge = ShadowMapping(scenario.obstacles, scenario.sensing.range_m, cell_m=world.cell_m)
     known = knowledge.initial_world(scenario.start) if knowledge is not None else world
-    sup = supervisor or Supervisor(known, lim, scenario.target)
+    sup = supervisor or Supervisor(known, lim, scenario.target, arrival_radius_m=scenario.arrival_radius_m)
     tau = lim.step_s
     n_max = int(math.floor(scenario.max_time_s / tau + 1e-9))
     state = scenario.start

@@ -27,16 +27,18 @@ def turn_direction(heading_rad: float, desired_rad: float) -> int:
     return 0 if err == 0.0 else (1 if err > 0.0 else -1)
 
 
-def point_and_go(state: VehicleState, target: tuple[float, float], limits: VehicleLimits) -> float:
+def point_and_go(
+    state: VehicleState, target: tuple[float, float], limits: VehicleLimits, arrival_radius_m: float = 0.0
+) -> float:
     """omega_cmd: full rate towards the target's bearing, proportional within the last 2 tau of turn.
 
     `state` is the state at which the command takes effect (now + T_d), so the
     delay does not make the loop overshoot.
 
-    One gap closed: a target inside the turning circle on its own side can
-    never be reached by turning towards it (the vehicle circles it for ever,
-    which the thesis' controller does). Then the command is to fly straight
-    until the target has left that circle, and turn only after.
+    One gap closed: a target whose arrival disc lies wholly inside the
+    turning circle on its own side can never be reached by turning towards it
+    (the vehicle circles it for ever, which the thesis' controller does). Then
+    the command is to fly straight until the turn can reach the disc.
     """
     err = wrap_angle(bearing_rad(state, target) - state.heading_rad)
     if abs(err) > 2.0 * limits.step_s * limits.max_turn_rate_rad_s:
@@ -44,6 +46,6 @@ def point_and_go(state: VehicleState, target: tuple[float, float], limits: Vehic
         side = 1.0 if err > 0.0 else -1.0
         cx = state.x_m - side * rc * math.sin(state.heading_rad)
         cy = state.y_m + side * rc * math.cos(state.heading_rad)
-        if math.hypot(target[0] - cx, target[1] - cy) < rc:
+        if math.hypot(target[0] - cx, target[1] - cy) < rc - arrival_radius_m:
             return 0.0
     return clamp_turn_rate(err / (2.0 * limits.step_s), limits)

@@ -102,6 +102,7 @@ class Supervisor:
     release_margin_m: float | None = None
     hysteresis_m: float | None = None
     release_check_period_s: float = 0.5
+    arrival_radius_m: float = 0.0
     _k: _Constants = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -164,7 +165,7 @@ class Supervisor:
         # maneuver circle from here); the cached neighbourhood is kept for the rollout.
         bounds_of = self.world.bounds_of
         local = tuple(i for i in hood if bbox_distance(bounds_of(i), eff.x_m, eff.y_m) <= k.look)
-        u_m = point_and_go(eff, self.target, lim)
+        u_m = point_and_go(eff, self.target, lim, self.arrival_radius_m)
         horizon = k.horizon
         next_check = s.next_release_check_s
         degraded = False
@@ -305,7 +306,7 @@ class Supervisor:
                 budget_s -= dt
             if (tx - state.x_m) ** 2 + (ty - state.y_m) ** 2 <= reach2:
                 return True
-            state = arc(state, point_and_go(state, self.target, lim), dt, speed)
+            state = arc(state, point_and_go(state, self.target, lim, self.arrival_radius_m), dt, speed)
             t += dt
         return True
 
