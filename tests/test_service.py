@@ -154,6 +154,38 @@ async def test_turn_limit_from_the_autopilot_and_the_rate_loop_under_tilt(scenar
         assert c is not None
         # omega_max <= min(WPNAV_ACCEL / U, ATC_RATE_Y_MAX) as the emulator reports them
         assert c.limits.max_turn_rate_rad_s <= 0.25 + 1e-6
+        # the heading turns at omega / cos(tilt): the loop learnt to ask for less
+        assert c.rate_loop.gain > 1.01
+        assert f.audit.outside_guided == 0
+    assert_no_collision(f.scenario, path_of(f.emulator.trajectory))
+
+
+async def test_turn_limit_from_the_acceleration_limit_keeps_the_vehicle_conforming(scenario: Path) -> None:
+    """WPNAV_ACCEL 1.5 m/s^2 < U omega_max = 2.5: the daemon takes omega_max = a_max / U, so the copter
+    never has to shed speed in a turn (as ArduCopter would), and it stays within the model."""
+    async with flight(scenario, speedup=SPEEDUP, emulator_kwargs={"effects": Effects(accel_limit_m_s2=1.5)}) as f:
+        assert await f.fly_to_target()
+        c = f.service.controller
+        assert c is not None and f.audit.outside_guided == 0
+    assert c.limits.max_turn_rate_rad_s == pytest.approx(1.5 / 10.0)
+    assert not c.watch.departed and c.watch.speed_dev < 0.05
+    assert_no_collision(f.scenario, path_of(f.emulator.trajectory))
+
+
+@pytest.mark.parametrize(("action", "widened"), [("widen", True), ("refuse", False)])
+async def test_a_vehicle_slower_than_the_model_widens_the_margin_or_is_refused(
+    scenario: Path, action: str, widened: bool
+) -> None:
+    """The pilot's ground station lowers WPNAV_SPEED to 7 m/s in flight: 30 % off the model's U."""
+    async with flight(scenario, speedup=SPEEDUP, conformance={"on_departure": action}) as f:
+        assert await f.until(lambda: f.phase() is Phase.COMMANDING, 5.0)
+        eps0 = f.service.controller.limits.tolerance_m
+        f.emulator.vehicle.set_param("WPNAV_SPEED", 700.0)
+        assert await f.until(lambda: f.service.controller.watch.departed, 10.0)
+        c = f.service.controller
+        assert (c.limits.tolerance_m > eps0) is widened
+        assert c.watch.may_engage is (action == "widen")
+        await f.until(lambda: f.reached(), 20.0)
         assert f.audit.outside_guided == 0
     assert_no_collision(f.scenario, path_of(f.emulator.trajectory))
 

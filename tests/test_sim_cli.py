@@ -65,7 +65,7 @@ def test_thesis_example_over_mavlink_matches_headless(name: str, tmp_path: Path)
 def test_sim_writes_outputs_and_a_tlog_of_both_directions(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     scenario = write_scenario(tmp_path)
     out = tmp_path / "out"
-    assert main(["--sim", str(scenario), "--out", str(out), "--speedup", "10"]) == 0
+    assert main(["--sim", str(scenario), "--out", str(out), "--speedup", "6"]) == 0
     assert "reached" in capsys.readouterr().out
     for f in ("trajectory.csv", "summary.json", "plot.png", "session.tlog"):
         assert (out / f).stat().st_size > 0
