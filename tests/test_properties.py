@@ -46,3 +46,20 @@ def test_head_on_worlds_with_the_target_right_behind(seed: int) -> None:
     assert_invariant_independently(result)
     assert result.reached and result.time_s <= bounded_time_s(sc)
     assert any(m.avoiding for m in result.trajectory.mode)
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10**6))
+def test_partially_known_random_worlds_are_flown_safely(seed: int) -> None:
+    """Chapter 6: the supervisor avoids only what it has mapped; the real obstacles are never entered."""
+    import dataclasses
+
+    from avoidd.scenario import Sensing
+
+    sc = random_valid_scenario(seed, "aircraft")
+    sc = dataclasses.replace(sc, sensing=Sensing(range_m=2.5 * sc.limits.turn_radius_m))
+    result = simulate(sc)
+    assert result.knowledge is not None  # flown through the mapped model, not the known world
+    assert_no_collision(sc, result.trajectory)
+    assert not result.collided and result.degraded_ticks == 0
+    assert result.reached and result.time_s <= bounded_time_s(sc)
