@@ -51,7 +51,7 @@ from avoidd.supervisor.modes import Event, Mode, next_mode
 from avoidd.vehicle import DelayLine, VehicleLimits, VehicleState, arc, predict, wrap_angle
 from avoidd.world import KnownWorld, bbox_distance
 
-BISECTION_STEPS = 6  # resolution 2 omega_max / 64, about 1 % of the turn-rate range
+SKIRT_STEPS = 6  # at most this many trial rates per tick when skirting an obstacle
 # A maneuver counts as viable when its clearance exceeds this (not merely 0), so that a
 # full turn, which keeps the same circle up to rounding, stays viable after rounding too.
 VIABLE_M = 1e-6
@@ -193,7 +193,7 @@ class Supervisor:
                     event = Event.AVOID_RIGHT if side > 0 else Event.AVOID_LEFT
                     cmd, clr = u_m, c_o
                 else:
-                    cmd, clr = self._skirt(eff, u_m, side, local, horizon)
+                    cmd, clr = self._skirt(eff, u_m, c_m, side, local, horizon)
                     degraded = clr <= 0.0
         if released or not mode.avoiding:
             if not local or not collision_risk(self.world, local, eff, k.rc, k.reach):
@@ -232,7 +232,7 @@ class Supervisor:
                     side = 1 if el >= er else -1
                     degraded = max(el, er) <= 0.0
                     event = Event.AVOID_LEFT if side > 0 else Event.AVOID_RIGHT
-                    cmd, clr = self._skirt(eff, u_m, side, local, horizon)
+                    cmd, clr = self._skirt(eff, u_m, cl if side > 0 else cr, side, local, horizon)
 
         new_mode = next_mode(mode, event)
         s = SupervisorState(
@@ -247,13 +247,16 @@ class Supervisor:
         return s, Decision(cmd, new_mode, event, u_m, eff, clr, degraded)
 
     def _skirt(
-        self, eff: VehicleState, u_m: float, side: int, hood: tuple[int, ...], horizon_m: float
+        self, eff: VehicleState, u_m: float, u_m_c: float, side: int, hood: tuple[int, ...], horizon_m: float
     ) -> tuple[float, float]:
         """The turn rate closest to the mission's that keeps the `side` maneuver viable, and its clearance.
 
-        The full turn omega = side * omega_max keeps x+ on the maneuver circle
-        of x_e, so it is viable whenever that maneuver is; the bisection only
-        ever returns a rate it has tested.
+        `u_m_c` is the clearance the mission's own rate leaves (not viable). The
+        full turn omega = side * omega_max keeps x+ on the maneuver circle of
+        x_e, so it is viable whenever that maneuver is. Between the two, the
+        boundary is found by regula falsi (Illinois variant, the clearance is
+        smooth in omega) to within 1/64 of the rate range; only a rate that
+        was tested viable is ever returned.
         """
         lim = self.limits
         tau, speed = lim.step_s, lim.speed_m_s
@@ -265,14 +268,32 @@ class Supervisor:
         hood = tuple(i for i in hood if bbox_distance(bounds_of(i), cx, cy) <= reach)
         good = side * lim.max_turn_rate_rad_s
         good_c = self.side_clearance(arc(eff, good, tau, speed), side, hood, horizon_m)
-        bad = u_m
-        for _ in range(BISECTION_STEPS):
-            mid = 0.5 * (good + bad)
-            c = self.side_clearance(arc(eff, mid, tau, speed), side, hood, horizon_m)
-            if c > VIABLE_M:
-                good, good_c = mid, c
+        bad, bad_c = u_m, u_m_c
+        tol = lim.max_turn_rate_rad_s / 32.0
+        fg, fb = good_c - VIABLE_M, bad_c - VIABLE_M
+        last = 0
+        for _ in range(SKIRT_STEPS):
+            if abs(good - bad) <= tol:
+                break
+            if fg > 0.0 >= fb and fg - fb > 0.0:
+                w = bad + (good - bad) * (-fb) / (fg - fb)
+                # keep the trial inside the bracket, away from its ends
+                lo, hi = (bad, good) if bad < good else (good, bad)
+                margin = 0.05 * (hi - lo)
+                w = min(max(w, lo + margin), hi - margin)
             else:
-                bad = mid
+                w = 0.5 * (good + bad)
+            c = self.side_clearance(arc(eff, w, tau, speed), side, hood, horizon_m)
+            if c > VIABLE_M:
+                good, good_c, fg = w, c, c - VIABLE_M
+                if last == 1:
+                    fb *= 0.5  # Illinois: the bad end has stuck twice, halve its weight
+                last = 1
+            else:
+                bad, fb = w, c - VIABLE_M
+                if last == -1:
+                    fg *= 0.5
+                last = -1
         return good, good_c
 
     def _rollout_clear(self, start: VehicleState, side: int, hood: tuple[int, ...]) -> bool:
