@@ -58,7 +58,12 @@ def plot_result(
     for o in sc.obstacles:
         b = o.bounds
         if all(math.isfinite(v) for v in b):
-            view = (min(view[0], b[0] - pad), min(view[1], b[1] - pad), max(view[2], b[2] + pad), max(view[3], b[3] + pad))
+            view = (
+                min(view[0], b[0] - pad),
+                min(view[1], b[1] - pad),
+                max(view[2], b[2] + pad),
+                max(view[3], b[3] + pad),
+            )
         elif isinstance(o, Wall):
             # A wall is unbounded: take in the part of it nearest the flight, and a margin beyond.
             _, qx, qy = o.nearest(cx, cy)
@@ -76,8 +81,15 @@ def plot_result(
             if ext is None:
                 continue
             kx, ky = ext.xy
-            ax.plot(list(kx), list(ky), color="cyan", linestyle="-.", linewidth=1.4, zorder=2,
-                    label=None if labelled_known else "known obstacle")
+            ax.plot(
+                list(kx),
+                list(ky),
+                color="cyan",
+                linestyle="-.",
+                linewidth=1.4,
+                zorder=2,
+                label=None if labelled_known else "known obstacle",
+            )
             labelled_known = True
     # Split the trajectory into runs of normal flight and of avoidance.
     start = 0
@@ -88,7 +100,8 @@ def plot_result(
             avoiding = tr.mode[start].avoiding
             seg = slice(start, min(i + 1, n))
             ax.plot(
-                tr.x[seg], tr.y[seg],
+                tr.x[seg],
+                tr.y[seg],
                 color="red" if avoiding else "blue",
                 linestyle="--" if avoiding else "-",
                 linewidth=1.6,
@@ -108,7 +121,8 @@ def plot_result(
     if result.collided:
         status += ", COLLISION"
     ax.set_title(
-        title or f"{sc.name}\n{status}, {result.time_s:.1f} s, min clearance {result.min_clearance_m:.0f} m", fontsize=10
+        title or f"{sc.name}\n{status}, {result.time_s:.1f} s, min clearance {result.min_clearance_m:.0f} m",
+        fontsize=10,
     )
     ax.grid(True, linewidth=0.3)
     ax.legend(loc="best", fontsize=8)

@@ -241,7 +241,9 @@ def write_outputs(result: SimulationResult, out_dir: str | Path, plot: bool = Tr
         w = csv.writer(f)
         w.writerow(TRAJECTORY_HEADER)
         for row in zip(tr.t, tr.x, tr.y, tr.theta, tr.mode, tr.omega_cmd, strict=True):
-            w.writerow((f"{row[0]:.6f}", f"{row[1]:.6f}", f"{row[2]:.6f}", f"{row[3]:.9f}", row[4].value, f"{row[5]:.9f}"))
+            w.writerow(
+                (f"{row[0]:.6f}", f"{row[1]:.6f}", f"{row[2]:.6f}", f"{row[3]:.9f}", row[4].value, f"{row[5]:.9f}")
+            )
     (out / "summary.json").write_text(json.dumps(result.summary(), indent=2) + "\n", encoding="utf-8")
     mapping = result.knowledge
     known = getattr(getattr(mapping, "state", None), "known", ())

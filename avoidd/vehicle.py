@@ -164,6 +164,8 @@ class DelayLine:
             i += 1
         return self if i == 0 else DelayLine(active, pending[i:])
 
-    def advance(self, state: VehicleState, t0_s: float, t1_s: float, speed_m_s: float) -> tuple[VehicleState, DelayLine]:
+    def advance(
+        self, state: VehicleState, t0_s: float, t1_s: float, speed_m_s: float
+    ) -> tuple[VehicleState, DelayLine]:
         """Integrate eq. 3.22 exactly from t0 to t1, switching omega where a pending command takes effect."""
         return predict(state, self.active_rad_s, self.pending, t0_s, t1_s, speed_m_s), self.at(t1_s)

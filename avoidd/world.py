@@ -118,9 +118,7 @@ def pair_distance(a: Obstacle, b: Obstacle, extent_m: float) -> float:
     return max(d, 0.0)
 
 
-def separation_violation(
-    obstacles: Sequence[Obstacle], required_m: float
-) -> tuple[int, int, float] | None:
+def separation_violation(obstacles: Sequence[Obstacle], required_m: float) -> tuple[int, int, float] | None:
     """The first pair (i, j, distance) of obstacles closer than `required_m`, or None."""
     if len(obstacles) < 2:
         return None

@@ -34,8 +34,7 @@ def spline_blob(rng: random.Random, cx: float, cy: float, r: float) -> dict:
     n = rng.randint(5, 8)
     radii = [r * rng.uniform(0.55, 1.0) for _ in range(n)]
     pts = [
-        (cx + radii[i] * math.cos(2 * math.pi * i / n), cy + radii[i] * math.sin(2 * math.pi * i / n))
-        for i in range(n)
+        (cx + radii[i] * math.cos(2 * math.pi * i / n), cy + radii[i] * math.sin(2 * math.pi * i / n)) for i in range(n)
     ]
     segs = []
     for i in range(n):  # Catmull-Rom through the points, as cubic Bezier segments
@@ -68,7 +67,14 @@ def random_obstacle(rng: random.Random, cx: float, cy: float, r: float, kinds: t
     if kind == "notched":
         w, h = r, r * rng.uniform(0.5, 1.0)
         local = [
-            (-w, -h), (w, -h), (w, h), (0.2 * w, h), (0.2 * w, -0.2 * h), (-0.2 * w, -0.2 * h), (-0.2 * w, h), (-w, h)
+            (-w, -h),
+            (w, -h),
+            (w, h),
+            (0.2 * w, h),
+            (0.2 * w, -0.2 * h),
+            (-0.2 * w, -0.2 * h),
+            (-0.2 * w, h),
+            (-w, h),
         ]
         c, s = math.cos(rot), math.sin(rot)
         return {"type": "polygon", "points": [[cx + c * x - s * y, cy + s * x + c * y] for x, y in local]}

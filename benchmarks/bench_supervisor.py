@@ -172,7 +172,10 @@ def bench_detour(quick: bool) -> None:
     ours, base, base_fail, straight_only = [], [], 0, 0
     for seed in range(n):
         sc = random_valid_scenario(seed * 7919 + 11, "aircraft")
-        straight_s = max(math.hypot(sc.target[0] - sc.start.x_m, sc.target[1] - sc.start.y_m) - sc.arrival_radius_m, 0.0) / sc.limits.speed_m_s
+        straight_s = (
+            max(math.hypot(sc.target[0] - sc.start.x_m, sc.target[1] - sc.start.y_m) - sc.arrival_radius_m, 0.0)
+            / sc.limits.speed_m_s
+        )
         res = simulate(sc)
         if not any(m.avoiding for m in res.trajectory.mode):
             straight_only += 1
@@ -188,8 +191,11 @@ def bench_detour(quick: bool) -> None:
     print(f"worlds: {len(ours)} with an intervention ({straight_only} more needed none)")
     print("| supervisor | median | p90 | not arrived |")
     print("|---|---:|---:|---:|")
-    print(f"| avoidd | {statistics.median(ours):.3f} | {percentile(ours, 0.9):.3f} | {sum(1 for v in ours if v == math.inf)} |")
-    print(f"| plain full circle (baseline) | {statistics.median(base):.3f} | {percentile(base, 0.9):.3f} | {base_fail} |")
+    not_arrived = sum(1 for v in ours if v == math.inf)
+    print(f"| avoidd | {statistics.median(ours):.3f} | {percentile(ours, 0.9):.3f} | {not_arrived} |")
+    print(
+        f"| plain full circle (baseline) | {statistics.median(base):.3f} | {percentile(base, 0.9):.3f} | {base_fail} |"
+    )
 
 
 def main() -> None:

@@ -52,7 +52,9 @@ def test_convex_partition_covers_the_polygon_with_convex_pieces(name: str) -> No
 
 
 def test_merging_beats_plain_ear_removal_on_a_comb() -> None:
-    comb = [(0, 0), (10, 0), (10, 1)] + [p for i in range(9, 0, -1) for p in ((i + 0.5, 3), (i, 1))] + [(0.5, 3), (0, 1)]
+    comb = (
+        [(0, 0), (10, 0), (10, 1)] + [p for i in range(9, 0, -1) for p in ((i + 0.5, 3), (i, 1))] + [(0.5, 3), (0, 1)]
+    )
     pieces = convex_partition(comb)
     assert len(pieces) < len(ear_removal([(float(x), float(y)) for x, y in comb]))
 
@@ -77,7 +79,9 @@ CONDITION_CASES = [
 ]
 
 
-@pytest.mark.parametrize(("name", "obstacle", "centre", "radius", "viable"), CONDITION_CASES, ids=[c[0] for c in CONDITION_CASES])
+@pytest.mark.parametrize(
+    ("name", "obstacle", "centre", "radius", "viable"), CONDITION_CASES, ids=[c[0] for c in CONDITION_CASES]
+)
 def test_thesis_conditions(name: str, obstacle, centre, radius, viable) -> None:  # type: ignore[no-untyped-def]
     assert (obstacle.distance(*centre) > radius) is viable
     if isinstance(obstacle, Wall):

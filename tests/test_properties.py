@@ -12,9 +12,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from avoidd import simulate
+from avoidd.worldgen import random_valid_scenario
 from tests.swept import assert_no_collision
 from tests.test_supervisor import assert_invariant_independently, flicker_count
-from avoidd.worldgen import random_valid_scenario
 
 
 def bounded_time_s(sc) -> float:  # type: ignore[no-untyped-def]

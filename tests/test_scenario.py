@@ -52,7 +52,11 @@ BAD = [
     ("unknown top key", with_change(["colour"], "red"), "colour: unknown key"),
     ("unknown vehicle key", with_change(["vehicle", "mass_kg"], 3.0), "vehicle.mass_kg: unknown key"),
     ("zero speed", with_change(["vehicle", "speed_m_s"], 0.0), "vehicle.speed_m_s: must be positive"),
-    ("negative turn rate", with_change(["vehicle", "max_turn_rate_rad_s"], -0.3), "vehicle.max_turn_rate_rad_s: must be positive"),
+    (
+        "negative turn rate",
+        with_change(["vehicle", "max_turn_rate_rad_s"], -0.3),
+        "vehicle.max_turn_rate_rad_s: must be positive",
+    ),
     ("zero step", with_change(["vehicle", "step_s"], 0), "vehicle.step_s: must be positive"),
     ("string speed", with_change(["vehicle", "speed_m_s"], "fast"), "vehicle.speed_m_s: must be a finite number"),
     ("bool step", with_change(["vehicle", "step_s"], True), "vehicle.step_s: must be a finite number"),
@@ -62,22 +66,40 @@ BAD = [
     ("obstacles not a list", with_change(["obstacles"], {"a": 1}), "obstacles: must be a list"),
     ("unknown obstacle type", with_change(["obstacles", 0, "type"], "blob"), r"obstacles\[0\].type: must be one of"),
     ("unknown obstacle key", with_change(["obstacles", 0, "colour"], "red"), r"obstacles\[0\].colour: unknown key"),
-    ("two-vertex polygon", with_change(["obstacles", 1, "points"], [[0, 0], [1, 1]]), r"obstacles\[1\].points: needs at least 3"),
+    (
+        "two-vertex polygon",
+        with_change(["obstacles", 1, "points"], [[0, 0], [1, 1]]),
+        r"obstacles\[1\].points: needs at least 3",
+    ),
     (
         "self-intersecting polygon",
         with_change(["obstacles", 1, "points"], [[3000, 3000], [4000, 4000], [4000, 3000], [3000, 4000]]),
         r"obstacles\[1\]: polygon is self-intersecting",
     ),
     ("zero radius", with_change(["obstacles", 0, "radius"], 0.0), r"obstacles\[0\].radius: must be positive"),
-    ("wall with 3 points", with_change(["obstacles", 2, "points"], [[0, 0], [1, 0], [2, 0]]), r"obstacles\[2\].points: a wall has exactly 2"),
-    ("wall normal along wall", with_change(["obstacles", 2, "inside"], [1, 0]), r"obstacles\[2\]: wall inside vector must not be parallel"),
+    (
+        "wall with 3 points",
+        with_change(["obstacles", 2, "points"], [[0, 0], [1, 0], [2, 0]]),
+        r"obstacles\[2\].points: a wall has exactly 2",
+    ),
+    (
+        "wall normal along wall",
+        with_change(["obstacles", 2, "inside"], [1, 0]),
+        r"obstacles\[2\]: wall inside vector must not be parallel",
+    ),
     (
         "spline not chaining",
-        with_change(["obstacles", 3, "segments"], [[[0, 0, 1000, 9000], [0, 0, 0, 3500]], [[0, 0, 1000, 9500], [0, 0, 0, 3500]]]),
+        with_change(
+            ["obstacles", 3, "segments"], [[[0, 0, 1000, 9000], [0, 0, 0, 3500]], [[0, 0, 1000, 9500], [0, 0, 0, 3500]]]
+        ),
         r"obstacles\[3\]: spline segment 0 ends",
     ),
     ("open spline marked closed", with_change(["obstacles", 3, "closed"], True), r"obstacles\[3\]: closed spline"),
-    ("closed not bool", with_change(["obstacles", 3, "closed"], "yes"), r"obstacles\[3\].closed: must be true or false"),
+    (
+        "closed not bool",
+        with_change(["obstacles", 3, "closed"], "yes"),
+        r"obstacles\[3\].closed: must be true or false",
+    ),
     (
         "obstacles too close",
         with_change(["obstacles", 1, "points"], [[6700, 100], [7000, 100], [7000, 400]]),
@@ -85,8 +107,16 @@ BAD = [
     ),
     ("start inside", with_change(["start"], [6000.0, 0.0, 0.0]), "start: lies inside obstacles"),
     ("target inside", with_change(["target"], [6000.0, 100.0]), r"target: lies inside obstacles\[0\]"),
-    ("start maneuver not viable", with_change(["start"], [5000.0, 0.0, 0.0]), "start: the (left|right) avoidance maneuver from the start is not viable"),
-    ("tolerance too small", with_change(["vehicle", "tolerance_m"], 1.0), "vehicle.tolerance_m: must exceed half the distance"),
+    (
+        "start maneuver not viable",
+        with_change(["start"], [5000.0, 0.0, 0.0]),
+        "start: the (left|right) avoidance maneuver from the start is not viable",
+    ),
+    (
+        "tolerance too small",
+        with_change(["vehicle", "tolerance_m"], 1.0),
+        "vehicle.tolerance_m: must exceed half the distance",
+    ),
 ]
 
 

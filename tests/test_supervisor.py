@@ -45,16 +45,28 @@ def scaled(points, k):  # type: ignore[no-untyped-def]
 
 def shapes(rc: float) -> dict[str, dict]:
     star = [
-        [(1.0 if i % 2 == 0 else 0.45) * rc * math.cos(math.pi * i / 5 + 0.3), (1.0 if i % 2 == 0 else 0.45) * rc * math.sin(math.pi * i / 5 + 0.3)]
+        [
+            (1.0 if i % 2 == 0 else 0.45) * rc * math.cos(math.pi * i / 5 + 0.3),
+            (1.0 if i % 2 == 0 else 0.45) * rc * math.sin(math.pi * i / 5 + 0.3),
+        ]
         for i in range(10)
     ]
     return {
         "circle": {"type": "circle", "center": [0.0, 0.0], "radius": 0.8 * rc},
         "square": {"type": "polygon", "points": scaled([[-1, -1], [1, -1], [1, 1], [-1, 1]], 0.7 * rc)},
-        "u_facing": {"type": "polygon", "points": scaled([[-1, -1.5], [1, -1.5], [1, 1.5], [-1, 1.5], [-1, 1], [0.5, 1], [0.5, -1], [-1, -1]], 0.8 * rc)},
+        "u_facing": {
+            "type": "polygon",
+            "points": scaled(
+                [[-1, -1.5], [1, -1.5], [1, 1.5], [-1, 1.5], [-1, 1], [0.5, 1], [0.5, -1], [-1, -1]], 0.8 * rc
+            ),
+        },
         "star": {"type": "polygon", "points": star},
         "spline_disc": {"type": "spline", "closed": True, "segments": _circle_segments(0.0, 0.0, 0.8 * rc)},
-        "open_curve": {"type": "spline", "closed": False, "segments": [[[0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 2.0 * rc, -rc]]]},
+        "open_curve": {
+            "type": "spline",
+            "closed": False,
+            "segments": [[[0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 2.0 * rc, -rc]]],
+        },
     }
 
 
@@ -69,7 +81,9 @@ def _circle_segments(cx: float, cy: float, r: float, n: int = 8) -> list:
         p3 = (cx + r * math.cos(a1), cy + r * math.sin(a1))
         p1 = (p0[0] - k * r * math.sin(a0), p0[1] + k * r * math.cos(a0))
         p2 = (p3[0] + k * r * math.sin(a1), p3[1] - k * r * math.cos(a1))
-        out.append([list(_bezier_to_power(p0[0], p1[0], p2[0], p3[0])), list(_bezier_to_power(p0[1], p1[1], p2[1], p3[1]))])
+        out.append(
+            [list(_bezier_to_power(p0[0], p1[0], p2[0], p3[0])), list(_bezier_to_power(p0[1], p1[1], p2[1], p3[1]))]
+        )
     return out
 
 

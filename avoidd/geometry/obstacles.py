@@ -28,7 +28,8 @@ from typing import Protocol
 
 import numpy as np
 import shapely
-from shapely.geometry import LineString, Point, Polygon as ShapelyPolygon
+from shapely.geometry import LineString, Point
+from shapely.geometry import Polygon as ShapelyPolygon
 from shapely.geometry.base import BaseGeometry
 
 from avoidd.errors import GeometryError
@@ -41,7 +42,10 @@ WALL_EXTENT_M = 1.0e7  # how far a wall's half-plane is drawn when it must be fi
 
 
 class Obstacle(Protocol):
-    kind: str
+    """What every obstacle answers (the supervisor asks nothing else)."""
+
+    @property
+    def kind(self) -> str: ...
 
     @property
     def bounds(self) -> tuple[float, float, float, float]: ...
@@ -364,7 +368,13 @@ class Circle:
         k = 1.0 / math.cos(math.pi / n)
         cx, cy = self.center
         return ShapelyPolygon(
-            [(cx + k * self.radius * math.cos(2 * math.pi * i / n), cy + k * self.radius * math.sin(2 * math.pi * i / n)) for i in range(n)]
+            [
+                (
+                    cx + k * self.radius * math.cos(2 * math.pi * i / n),
+                    cy + k * self.radius * math.sin(2 * math.pi * i / n),
+                )
+                for i in range(n)
+            ]
         )
 
 
@@ -439,8 +449,14 @@ class Spline:
         object.__setattr__(self, "_ys", ys_arr)
         object.__setattr__(self, "_edges", EdgeSet(xs_arr, ys_arr, closed=self.closed))
         object.__setattr__(
-            self, "_bounds",
-            (float(xs_arr.min()) - err, float(ys_arr.min()) - err, float(xs_arr.max()) + err, float(ys_arr.max()) + err),
+            self,
+            "_bounds",
+            (
+                float(xs_arr.min()) - err,
+                float(ys_arr.min()) - err,
+                float(xs_arr.max()) + err,
+                float(ys_arr.max()) + err,
+            ),
         )
 
     @property

@@ -84,7 +84,11 @@ def convex_partition(ring: Sequence[Point]) -> list[list[Point]]:
             for j in range(i + 1, len(pieces)):
                 pj = pieces[j]
                 shared = next(
-                    ((pj[k], pj[(k + 1) % len(pj)]) for k in range(len(pj)) if (pj[(k + 1) % len(pj)], pj[k]) in edges_i),
+                    (
+                        (pj[k], pj[(k + 1) % len(pj)])
+                        for k in range(len(pj))
+                        if (pj[(k + 1) % len(pj)], pj[k]) in edges_i
+                    ),
                     None,
                 )
                 if shared is None:

@@ -17,12 +17,18 @@ NO_OBSTACLE_M = 1.0e12  # the clearance reported when nothing is near
 
 def left_center(state: VehicleState, turn_radius_m: float) -> tuple[float, float]:
     """X^CL = x + r_c [-sin theta, cos theta] (eq. 5.8, 5.10)."""
-    return (state.x_m - turn_radius_m * math.sin(state.heading_rad), state.y_m + turn_radius_m * math.cos(state.heading_rad))
+    return (
+        state.x_m - turn_radius_m * math.sin(state.heading_rad),
+        state.y_m + turn_radius_m * math.cos(state.heading_rad),
+    )
 
 
 def right_center(state: VehicleState, turn_radius_m: float) -> tuple[float, float]:
     """X^CR = x + r_c [sin theta, -cos theta] (eq. 5.9, 5.11)."""
-    return (state.x_m + turn_radius_m * math.sin(state.heading_rad), state.y_m - turn_radius_m * math.cos(state.heading_rad))
+    return (
+        state.x_m + turn_radius_m * math.sin(state.heading_rad),
+        state.y_m - turn_radius_m * math.cos(state.heading_rad),
+    )
 
 
 def center(state: VehicleState, turn_radius_m: float, side: int) -> tuple[float, float]:
@@ -30,9 +36,7 @@ def center(state: VehicleState, turn_radius_m: float, side: int) -> tuple[float,
     return left_center(state, turn_radius_m) if side > 0 else right_center(state, turn_radius_m)
 
 
-def clearance(
-    world: KnownWorld, idx: Sequence[int], cx: float, cy: float, radius_m: float, horizon_m: float
-) -> float:
+def clearance(world: KnownWorld, idx: Sequence[int], cx: float, cy: float, radius_m: float, horizon_m: float) -> float:
     """min_Q d_Q(X^C) - (r_c + eps): positive iff the maneuver is viable (eq. 5.5-5.6 negated).
 
     Obstacles whose box is farther than radius + horizon from the centre are

@@ -23,14 +23,14 @@ step, so that no mode lasts a single tick on the way out.
 
 from __future__ import annotations
 
-from enum import Enum
+from collections.abc import Mapping
+from enum import StrEnum
 from types import MappingProxyType
-from typing import Mapping
 
 from avoidd.errors import TransitionError
 
 
-class Mode(str, Enum):
+class Mode(StrEnum):
     STANDBY = "standby"
     TEST = "test"
     FAIL_LEFT = "fail_left"
@@ -43,7 +43,7 @@ class Mode(str, Enum):
         return self in (Mode.AVOID_LEFT, Mode.AVOID_RIGHT)
 
 
-class Event(str, Enum):
+class Event(StrEnum):
     NO_RISK = "no_risk"
     RISK = "risk"
     LEFT_FAILS = "left_fails"
@@ -72,8 +72,12 @@ TRANSITIONS: Mapping[Mode, Mapping[Event, Mode]] = MappingProxyType(
         Mode.TEST: MappingProxyType(dict(_WATCHING)),
         Mode.FAIL_LEFT: MappingProxyType(dict(_WATCHING)),
         Mode.FAIL_RIGHT: MappingProxyType(dict(_WATCHING)),
-        Mode.AVOID_LEFT: MappingProxyType({Event.HOLD: Mode.AVOID_LEFT, Event.AVOID_RIGHT: Mode.AVOID_RIGHT, **_RELEASED}),
-        Mode.AVOID_RIGHT: MappingProxyType({Event.HOLD: Mode.AVOID_RIGHT, Event.AVOID_LEFT: Mode.AVOID_LEFT, **_RELEASED}),
+        Mode.AVOID_LEFT: MappingProxyType(
+            {Event.HOLD: Mode.AVOID_LEFT, Event.AVOID_RIGHT: Mode.AVOID_RIGHT, **_RELEASED}
+        ),
+        Mode.AVOID_RIGHT: MappingProxyType(
+            {Event.HOLD: Mode.AVOID_RIGHT, Event.AVOID_LEFT: Mode.AVOID_LEFT, **_RELEASED}
+        ),
     }
 )
 
