@@ -33,6 +33,7 @@ from avoidd.world import KnownWorld
 
 log = logging.getLogger("avoidd.control")
 
+MODE_RETRY_S = 0.25  # a mode request not yet seen in the heartbeat is repeated this often
 STOPPED_FRACTION = 0.5  # below this fraction of U the vehicle counts as stopped
 SYNTHETIC_TARGET_RADII = 200.0  # how far ahead (in turn radii) the autopilot mission's synthetic target lies
 
@@ -94,13 +95,14 @@ class Controller:
         self.frozen_target: tuple[float, float] | None = None
         self.stopped = False
         self.refusing = False
+        self.requested_s = -math.inf
         self.guided_mode = guided_custom_mode(self.cfg.autopilot.flavour, self.cfg.autopilot.type)
 
     # ---------------------------------------------------------------- limits
 
     def set_turn_limit(self, omega_max_rad_s: float, why: str) -> None:
         """A (lower) turn-rate limit learnt from the autopilot: rebuild the supervisor around it."""
-        if omega_max_rad_s >= self.limits.max_turn_rate_rad_s - 1e-12:
+        if omega_max_rad_s >= self.limits.max_turn_rate_rad_s * (1.0 - 1e-3):  # not lower: nothing to do
             return
         log.warning(
             "turn-rate limit lowered from %.4f to %.4f rad/s (%s)",
@@ -175,9 +177,12 @@ class Controller:
             pos: Position = tel.position.value  # type: ignore[union-attr,assignment]
             decision = self._supervise(now_s, state, att.turn_rate_rad_s)
             self.last_decision = decision
-            if self.phase in (Phase.COMMANDING, Phase.MONITORING):  # the model is ours to check only then
+            if self.phase is Phase.COMMANDING:  # our commands in effect: the turn rate is ours to check
                 self.watch.observe(now_s, pos.speed_m_s, att.turn_rate_rad_s, self.rate_loop.expected(now_s))
                 self.rate_loop.observe(now_s, att.turn_rate_rad_s)
+                self._apply_conformance()
+            elif self.phase is Phase.MONITORING:  # the autopilot's mission: only its speed is the model's
+                self.watch.observe(now_s, pos.speed_m_s, att.turn_rate_rad_s, None)
                 self._apply_conformance()
             self.stopped = pos.speed_m_s < STOPPED_FRACTION * self.limits.speed_m_s
         avoiding = decision.mode.avoiding if decision is not None else False
@@ -201,6 +206,13 @@ class Controller:
         set_mode = None
         if event is not None and (new is not self.phase or event == "timeout"):
             set_mode = self._enter(new, event, now_s, mode, guided)
+            if set_mode is not None:
+                self.requested_s = now_s
+        elif self._retry_due(now_s, guided):
+            # A mode request may be lost, or refused (PX4 wants setpoints streaming first): ask again,
+            # for at most takeover_timeout_s (then READY waits for the pilot, TAKING_OVER gives up).
+            set_mode = self.guided_mode if self.phase is not Phase.HANDING_BACK else self.found_mode
+            self.requested_s = now_s
         cmd_rate: float | None = None
         if decision is not None and decision.degraded and self.stopped:
             # The vehicle stands still (its own failsafe stopped it, say after a link outage) where no
@@ -216,11 +228,24 @@ class Controller:
             and guided
             or (self.phase is Phase.TAKING_OVER and self.cfg.autopilot.flavour.value == "px4")
         ):
-            # PX4 only enters OFFBOARD while setpoints already stream, so it gets them while taking over.
+            # PX4 only enters OFFBOARD while setpoints already stream, so it gets them while taking over
+            # (it does not act on them before it is in OFFBOARD).
             cmd_rate = self._command(decision, now_s)
+            if not guided:
+                self.counters["prestream"] = self.counters.get("prestream", 0) + 1
         heading = state.heading_rad if state is not None else 0.0
         report = TickReport(self.phase, decision, state, age, event)
         return Command(cmd_rate, heading, set_mode), report
+
+    def _retry_due(self, now_s: float, guided: bool) -> bool:
+        if self.phase not in (Phase.READY, Phase.TAKING_OVER, Phase.HANDING_BACK):
+            return False
+        if self.phase is Phase.READY and (guided or self.pilot_override):
+            return False
+        if self.phase is Phase.HANDING_BACK and self.found_mode is None:
+            return False
+        age = now_s - self.phase_since_s
+        return age <= self.cfg.failsafe.takeover_timeout_s and now_s - self.requested_s >= MODE_RETRY_S
 
     def _command(self, d: Decision | None, now_s: float) -> float:
         """The turn rate to send: the supervisor's, or blind the full turn of the maneuver still viable."""

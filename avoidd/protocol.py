@@ -358,7 +358,8 @@ class Connection:
         deg = math.degrees(yaw_from_heading(heading_rad)) % 360.0
         return self._pack(
             self._mav.command_int_encode(
-                self.autopilot_sysid, self.autopilot_compid, mavlink.MAV_FRAME_GLOBAL, 43000, 0, 0,
+                self.autopilot_sysid, self.autopilot_compid, mavlink.MAV_FRAME_GLOBAL,
+                mavlink.MAV_CMD_GUIDED_CHANGE_HEADING, 0, 0,
                 1.0, deg, lateral_accel_m_s2, 0.0, 0, 0, 0.0,
             )
         )  # fmt: skip

@@ -126,6 +126,7 @@ class Service:
         self.position_to_send = Latency()
         self.tick_to_send = Latency()
         self.overruns = 0
+        self.refusals: dict[tuple[int, int], int] = {}
         self.send_failures = 0
         self._first_failure_s: float | None = None
         self._control: collections.deque[bytes] = collections.deque(maxlen=CONTROL_QUEUE)
@@ -217,7 +218,13 @@ class Service:
                 log.info("parameter %s = %g", ev.name, ev.value)
                 self._apply_params()
         elif isinstance(ev, CommandAck) and ev.result != 0:
-            log.warning("command %d refused by the autopilot (MAV_RESULT %d)", ev.command, ev.result)
+            key = (ev.command, ev.result)
+            self.refusals[key] = self.refusals.get(key, 0) + 1
+            if self.refusals[key] in (1, 10, 100, 1000):  # say so, without flooding the log
+                log.warning(
+                    "command %d refused by the autopilot (MAV_RESULT %d), %d times",
+                    ev.command, ev.result, self.refusals[key],
+                )  # fmt: skip
 
     def _turn_params(self) -> dict[str, Callable[[float, float], float]]:
         key = (self.cfg.autopilot.flavour.value, self.cfg.autopilot.type.value)

@@ -29,6 +29,7 @@ from avoidd.service import Service
 from sim_bridge import DEFAULT_ORIGIN, Emulator, ScaledClock
 
 SETPOINTS = {"SET_POSITION_TARGET_LOCAL_NED", "SET_ATTITUDE_TARGET"}
+CHANGE_HEADING = mavlink.MAV_CMD_GUIDED_CHANGE_HEADING
 
 ONE_CIRCLE = """
 name: one_circle
@@ -145,7 +146,7 @@ class Audit:
             t = m.get_type()
             if not outgoing and t == "HEARTBEAT" and m.get_srcComponent() == 1:
                 self.last_mode = m.custom_mode
-            elif outgoing and t in SETPOINTS:
+            elif outgoing and (t in SETPOINTS or (t == "COMMAND_INT" and m.command == CHANGE_HEADING)):
                 self.setpoints += 1
                 if self.last_mode is None or not is_guided(self.autopilot, self.vtype, self.last_mode):
                     self.outside_guided += 1

@@ -102,7 +102,7 @@ def test_bank_angle_is_right_wing_down_for_a_right_turn() -> None:
 
 def test_change_heading_is_degrees_clockwise_from_north() -> None:
     m = decode(Connection(1, 1).change_heading_bytes(0.0, 3.0))  # east
-    assert (m.command, m.param1, m.param2, m.param3) == (43000, 1.0, pytest.approx(90.0), 3.0)
+    assert (m.command, m.param1, m.param2, m.param3) == (43002, 1.0, pytest.approx(90.0), 3.0)
 
 
 @pytest.mark.parametrize(

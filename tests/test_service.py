@@ -32,9 +32,20 @@ def scenario(tmp_path: Path) -> Path:
     return write_scenario(tmp_path)
 
 
-@pytest.mark.parametrize(("autopilot", "vtype"), [("ardupilot", "copter"), ("px4", "copter"), ("ardupilot", "rover")])
-async def test_flies_to_the_target_over_mavlink(scenario: Path, autopilot: str, vtype: str) -> None:
-    async with flight(scenario, speedup=SPEEDUP, autopilot=autopilot, vehicle_type=vtype) as f:
+@pytest.mark.parametrize(
+    ("autopilot", "vtype", "setpoint"),
+    [
+        ("ardupilot", "copter", {}),
+        ("ardupilot", "copter", {"frame": "local_ned"}),
+        ("px4", "copter", {}),
+        ("ardupilot", "rover", {}),
+        ("ardupilot", "plane", {}),  # a bank angle, SET_ATTITUDE_TARGET
+        ("ardupilot", "plane", {"profile": "heading"}),  # MAV_CMD_GUIDED_CHANGE_HEADING moved ahead
+        ("px4", "plane", {}),
+    ],
+)
+async def test_flies_to_the_target_over_mavlink(scenario: Path, autopilot: str, vtype: str, setpoint: dict) -> None:
+    async with flight(scenario, speedup=SPEEDUP, autopilot=autopilot, vehicle_type=vtype, setpoint=setpoint) as f:
         assert await f.fly_to_target()
         assert f.service.last_report is not None and f.phase() is Phase.COMMANDING
         assert f.audit.setpoints > 100 and f.audit.outside_guided == 0
@@ -128,15 +139,20 @@ async def test_emulator_restart(scenario: Path) -> None:
     assert_no_collision(f.scenario, path_of(second.trajectory))
 
 
-async def test_autopilot_mission_takes_over_only_to_avoid_and_hands_back(scenario: Path) -> None:
-    async with flight(scenario, speedup=SPEEDUP, emulator_kwargs={"mode": "AUTO"}, mission="autopilot") as f:
+@pytest.mark.parametrize("autopilot", ["ardupilot", "px4"])
+async def test_autopilot_mission_takes_over_only_to_avoid_and_hands_back(scenario: Path, autopilot: str) -> None:
+    async with flight(
+        scenario, speedup=SPEEDUP, autopilot=autopilot, emulator_kwargs={"mode": "AUTO"}, mission="autopilot"
+    ) as f:
         assert await f.until(lambda: f.phase() is Phase.MONITORING, 5.0)
         assert f.audit.setpoints == 0
         assert await f.until(lambda: f.phase() is Phase.COMMANDING, 30.0), "took over"
         assert f.emulator.mode is Mode.GUIDED
         assert await f.until(lambda: f.phase() is Phase.MONITORING, 30.0), "handed back"
         assert f.emulator.mode is Mode.AUTO
-        assert f.audit.outside_guided == 0
+        # PX4 enters OFFBOARD only once setpoints stream: those it gets just before (and ignores) are all
+        assert f.audit.outside_guided == f.service.controller.counters.get("prestream", 0)
+        assert autopilot == "px4" or f.audit.outside_guided == 0
         assert await f.fly_to_target()
     assert_no_collision(f.scenario, path_of(f.emulator.trajectory))
 
