@@ -96,6 +96,9 @@ class Controller:
         self.stopped = False
         self.refusing = False
         self.requested_s = -math.inf
+        self.arrived = False
+        sc = self.cfg.scenario
+        self.arrival_radius_m = sc.arrival_radius_m if sc is not None else self.limits.turn_radius_m
         self.guided_mode = guided_custom_mode(self.cfg.autopilot.flavour, self.cfg.autopilot.type)
 
     # ---------------------------------------------------------------- limits
@@ -145,6 +148,11 @@ class Controller:
                 self.frozen_target = None
             sup = replace(sup, target=target)
         self.memory, d = sup.step(self.memory, state, now_s)
+        if self.cfg.mission == "point_and_go" and not self.arrived and self.cfg.target is not None:
+            tx, ty = self.cfg.target
+            if math.hypot(tx - state.x_m, ty - state.y_m) <= self.arrival_radius_m:
+                self.arrived = True
+                log.info("target reached at (%.1f, %.1f); still supervising", state.x_m, state.y_m)
         if self.cfg.mission == "autopilot" and d.mode.avoiding and self.frozen_target is None:
             # The course the mission was on when the maneuver started: what the release rule rolls out.
             self.frozen_target = self._synthetic_target(d.effect_state, 0.0)

@@ -9,19 +9,21 @@ connection: udpin:0.0.0.0:14550
 autopilot: {flavour: ardupilot, type: copter, sysid: 1, compid: 1}
 
 # The known world: a scenario file's obstacles (paths are relative to this file).
-world: {scenario: ../examples/fig7_01_wall.yaml}
+world: {scenario: ../examples/fig7_02_convex_polygon.yaml}
 
-# U, omega_max, T_d and epsilon: from the scenario, or given here. max_turn_rate_rad_s may be
-# from_autopilot (omega_max <= a_max / U from WPNAV_ACCEL or MPC_ACC_HOR); a lower limit read from
-# the autopilot always wins. tolerance_m: auto is (T_d + 7 tau) U with tau the tick period.
-vehicle: {speed_m_s: 10.0, max_turn_rate_rad_s: from_autopilot, delay_s: 0.1, tolerance_m: auto}
+# U, omega_max, T_d and epsilon: from_scenario, or given here, for example
+#   vehicle: {speed_m_s: 10.0, max_turn_rate_rad_s: from_autopilot, delay_s: 0.1, tolerance_m: auto}
+# from_autopilot: omega_max <= a_max / U from WPNAV_ACCEL or MPC_ACC_HOR (a lower limit read from the
+# autopilot always wins). tolerance_m: auto is (T_d + 7 tau) U with tau the tick period.
+vehicle: from_scenario
 
-# point_and_go: fly to `target` (x east, y north, metres); autopilot: watch the autopilot's own
-# mission and take over into GUIDED/OFFBOARD only for an avoidance maneuver.
+# point_and_go: fly to `target` (x east, y north, metres; default: the scenario's target);
+# autopilot: watch the autopilot's own mission and take over into GUIDED/OFFBOARD only for an
+# avoidance maneuver, then hand back the mode it found.
 mission: point_and_go
-target: [4000.0, 2000.0]
 
-# The geodetic point of the local frame's (0, 0), or `home` (from HOME_POSITION).
+# The geodetic point of the local frame's (0, 0), or `home` (from HOME_POSITION). This one is
+# sim-bridge's default origin (PX4 SITL's home in Zurich).
 origin: {lat_deg: 47.397742, lon_deg: 8.545594, alt_m: 488.0}
 position_source: global        # GLOBAL_POSITION_INT, or local (LOCAL_POSITION_NED)
 

@@ -211,19 +211,23 @@ async def flight(
     autopilot: str = "ardupilot",
     vehicle_type: str = "copter",
     emulator_kwargs: dict[str, object] | None = None,
+    link: str = "udp",
     **config: object,
 ) -> AsyncIterator[Flight]:
     """The emulator on udpin, (a faulty proxy,) the daemon on udpout: a flight in progress."""
     sc = load_scenario(scenario_path)
     clock = ScaledClock(speedup)
     emu = Emulator(sc, autopilot=autopilot, vehicle_type=vehicle_type, clock=clock, **(emulator_kwargs or {}))
-    async with asyncio.timeout(max(30.0, 3.0 * sc.max_time_s / speedup + 10.0)), emu.running("udpin:127.0.0.1:0"):
+    listen = "udpin:127.0.0.1:0" if link == "udp" else "tcpin:127.0.0.1:0"
+    async with asyncio.timeout(max(30.0, 3.0 * sc.max_time_s / speedup + 10.0)), emu.running(listen):
         _, vport = await emu.wait_ready()
         proxy = None
         port = vport
         if faults is not None:
             proxy = FaultyProxy(faults, clock, emu.now_s)
             port = await proxy.start(vport)
+        if link != "udp":
+            config = {"connection": f"tcp:127.0.0.1:{port}", **config}
         cfg = daemon_config(scenario_path, port, autopilot={"flavour": autopilot, "type": vehicle_type}, **config)
         audit = Audit(Autopilot(autopilot), VehicleType(vehicle_type))
         svc = Service(cfg, clock=clock, tap=audit)

@@ -55,6 +55,13 @@ async def test_flies_to_the_target_over_mavlink(scenario: Path, autopilot: str, 
     assert modes <= {"GUIDED", "OFFBOARD"}
 
 
+async def test_flies_over_tcp(scenario: Path) -> None:
+    async with flight(scenario, speedup=SPEEDUP, link="tcp") as f:
+        assert await f.fly_to_target()
+        assert f.audit.outside_guided == 0 and f.service.conn.stats.malformed == 0
+    assert_no_collision(f.scenario, path_of(f.emulator.trajectory))
+
+
 @pytest.mark.parametrize(
     "faults",
     [
