@@ -112,8 +112,8 @@ def fly(sc: Scenario) -> tuple[SimulationResult, Any]:
 def run_world(spec: WorldSpec) -> WorldOutcome:
     """Draw, fly and check one world."""
     doc, sc = build_world(spec)
-    base = dict(index=spec.index, name=sc.name, vehicle=spec.vehicle, sensing=spec.sensing, wall=spec.wall,
-                n_obstacles=len(sc.obstacles))
+    base: dict[str, Any] = dict(index=spec.index, name=sc.name, vehicle=spec.vehicle, sensing=spec.sensing,
+                                wall=spec.wall, n_obstacles=len(sc.obstacles))
     try:
         result, _ = fly(sc)
     except Exception as e:  # noqa: BLE001 - any exception while flying is a finding: report it with the world

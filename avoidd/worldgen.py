@@ -157,7 +157,7 @@ def _draw(
         doc["sensing"] = {"range_m": round(rng.uniform(2.2, 6.0) * rc, 1)}
         doc["name"] = name + "-sensing"
     try:
-        sc = parse_scenario(doc, doc["name"])
+        sc = parse_scenario(doc, str(doc["name"]))
     except ScenarioError:
         return None
     if head_on_drawn and not LineString([start, sc.target]).intersects(sc.obstacles[0].shape()):
