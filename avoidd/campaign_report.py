@@ -56,7 +56,7 @@ def summarize(outcomes: Sequence[WorldOutcome], meta: dict[str, Any]) -> dict[st
     """The campaign's figures, overall and per vehicle and per kind of world."""
     out: dict[str, Any] = dict(meta)
     out.update(_group(outcomes))
-    out["detour_ratio"] = _stats([o.detour_ratio for o in outcomes])
+    out["detour_ratio"] = _stats([o.detour_ratio for o in outcomes if o.reached])  # of the flights that arrived
     out["avoidance_share"] = _stats([o.avoidance_share for o in outcomes])
     out["tick_wall_ms"] = _stats([o.tick_ms for o in outcomes], 4)
     out["steps"] = int(sum(o.steps for o in outcomes))
@@ -112,13 +112,13 @@ def plot_histograms(outcomes: Sequence[WorldOutcome], path: Path) -> None:
 
     panels = (
         ("clearance_over_eps", "swept clearance / tolerance eps", True),
-        ("detour_ratio", "detour ratio (flight time / straight line)", True),
+        ("detour_ratio", "detour ratio (flight time / straight line), flights that arrived", False),
         ("avoidance_share", "share of flight time avoiding", False),
         ("tick_ms", "wall time per tick (ms)", True),
     )
     fig, axes = plt.subplots(2, 2, figsize=(11, 7.5))
     for ax, (field, label, logx) in zip(axes.flat, panels, strict=True):
-        v = np.asarray([getattr(o, field) for o in outcomes], dtype=float)
+        v = np.asarray([getattr(o, field) for o in outcomes if o.reached or field != "detour_ratio"], dtype=float)
         v = v[np.isfinite(v)]
         if logx:
             v = v[v > 0]
