@@ -248,15 +248,15 @@ class Service:
         """The controller, once the turn-rate limit is known (from the configuration or the autopilot)."""
         v = self.cfg.vehicle_config()
         if v.max_turn_rate_rad_s is None:
-            try:
-                async with asyncio.timeout(PARAM_TIMEOUT_S / getattr(self.clock, "speedup", 1.0)):
-                    while self._turn_limit_from_params() is None:
-                        await self.clock.sleep(0.05)
-            except TimeoutError:
-                names = ", ".join(self._params_wanted) or "(none for this vehicle)"
-                raise ServiceError(
-                    f"vehicle.max_turn_rate_rad_s is from_autopilot but the autopilot never sent {names}"
-                ) from None
+            # A deadline on the service's clock (simulated seconds under --speedup), not asyncio's.
+            deadline = self.clock.now_s() + PARAM_TIMEOUT_S
+            while self._turn_limit_from_params() is None:
+                if self.clock.now_s() > deadline:
+                    names = ", ".join(self._params_wanted) or "(none for this vehicle)"
+                    raise ServiceError(
+                        f"vehicle.max_turn_rate_rad_s is from_autopilot but the autopilot never sent {names}"
+                    )
+                await self.clock.sleep(0.05)
             found = self._turn_limit_from_params()
             assert found is not None
             log.info("turn-rate limit %.4f rad/s (%s)", *found)

@@ -156,3 +156,38 @@ async def test_persistent_send_failure_stops_the_service_with_an_error() -> None
             await svc.run()
     assert eg.group_contains(ServiceError)
     assert svc.send_failures >= 2
+
+
+class FakeClock:
+    """Simulated time that jumps ahead on every sleep: long waits are instant (trio's habit)."""
+
+    def __init__(self) -> None:
+        self.t = 0.0
+
+    def now_s(self) -> float:
+        return self.t
+
+    async def sleep(self, duration_s: float) -> None:
+        self.t += max(duration_s, 1e-3)
+        await asyncio.sleep(0)
+
+
+class SilentTransport(FailingTransport):
+    def send(self, data: bytes) -> None:
+        pass
+
+
+@pytest.mark.asyncio
+async def test_a_turn_limit_from_an_autopilot_that_never_answers_stops_the_service() -> None:
+    cfg = parse_config(
+        {
+            "connection": "udpout:127.0.0.1:9",
+            "vehicle": {"speed_m_s": 10.0, "max_turn_rate_rad_s": "from_autopilot"},
+            "target": [100.0, 0.0],
+        }
+    )
+    svc = Service(cfg, clock=FakeClock(), transport=SilentTransport())
+    with pytest.raises(ExceptionGroup) as eg:
+        async with asyncio.timeout(10.0):  # wall time: the fake clock makes the 10 s deadline instant
+            await svc.run()
+    assert eg.group_contains(ServiceError, match="WPNAV_ACCEL")
