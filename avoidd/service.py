@@ -424,6 +424,7 @@ class Service:
     async def _heartbeat(self) -> None:
         period = 1.0 / self.cfg.rates.heartbeat_hz
         n = intervals_due = 0
+        heard_before = False
         while True:
             c = self.controller
             mode_index = _MODE_INDEX.get(c.last_decision.mode.value, 0) if c and c.last_decision else 0
@@ -433,8 +434,12 @@ class Service:
             for name in self._params_wanted:
                 if name not in self.params:
                     self._queue(self.conn.param_request_bytes(name))
-            if self.telemetry.heartbeat is not None and n >= intervals_due:
-                intervals_due = n + 10  # at once when the vehicle is heard, then every 10 heartbeats
+            heard = self.telemetry.heartbeat is not None
+            if n >= intervals_due or (heard and not heard_before):
+                # At once (so that a vehicle streaming its heartbeat at 1 Hz is heard within 0.1 s, not
+                # up to a second later), again when it is first heard, then every 10 heartbeats.
+                intervals_due = n + 10
+                heard_before = heard
                 rate = max(10.0, self.cfg.rates.tick_hz)
                 pos_msg = MSG_GLOBAL_POSITION_INT if self.cfg.position_source == "global" else MSG_LOCAL_POSITION_NED
                 self._queue(self.conn.message_interval_bytes(pos_msg, rate))

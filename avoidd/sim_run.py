@@ -124,7 +124,10 @@ async def fly(
 
     sc = load_scenario(scenario_path)
     clock = ScaledClock(speedup)
-    emu = Emulator(sc, autopilot=autopilot, vehicle_type=vehicle_type, clock=clock)
+    # A copter or rover waits at the start in HOLD until the daemon takes it into GUIDED, so that the
+    # supervisor has it from the first metre, as headless; a plane cannot wait: it starts in GUIDED.
+    start_mode = "guided" if vehicle_type == "plane" else "hold"
+    emu = Emulator(sc, autopilot=autopilot, vehicle_type=vehicle_type, clock=clock, mode=start_mode)
     out_dir.mkdir(parents=True, exist_ok=True)
     tlog_path = out_dir / "session.tlog"
     epoch = time.time()  # the tlog convention is unix time: one reading at the start, the scaled clock after
