@@ -228,3 +228,16 @@ async def test_stale_telemetry_is_counted_and_the_daemon_survives_junk(scenario:
         assert await f.fly_to_target()
         assert not f.daemon.done()
     assert math.isfinite(f.service.position_to_send.percentile(0.5))
+
+
+async def test_origin_from_the_vehicles_home(scenario: Path) -> None:
+    """origin: home: HOME_POSITION (the start, and its place in the local frame) gives the frame's origin."""
+    async with flight(scenario, speedup=SPEEDUP, origin="home") as f:
+        assert await f.fly_to_target()
+        o = f.service.conn.origin
+        assert o is not None
+        assert o.to_local(f.emulator.origin.lat_deg, f.emulator.origin.lon_deg) == (
+            pytest.approx(0.0, abs=0.5),
+            pytest.approx(0.0, abs=0.5),
+        )
+    assert_no_collision(f.scenario, path_of(f.emulator.trajectory))
