@@ -9,6 +9,10 @@
   vehicle at its acceleration limit turns less than asked. The loop
   estimates the ratio g = measured / sent while the command is steady and
   sends desired / g, so the vehicle turns as the supervisor assumes.
+* `TURN_LIMIT_PARAMS`: the autopilot's parameters that bound omega_max, read over
+  MAVLink: an acceleration limit a_max gives omega_max <= a_max / U (WPNAV_ACCEL,
+  MPC_ACC_HOR), a bank limit phi_max gives g tan(phi_max) / U (ROLL_LIMIT_DEG,
+  FW_R_LIM), a yaw-rate limit bounds it directly.
 * `ConformanceWatch`: speed and turn rate against the model, averaged over a
   window. Past the configured bounds it widens the tolerance epsilon by the
   turn-radius error that departure implies, or refuses to engage, and says so.
@@ -19,12 +23,27 @@ from __future__ import annotations
 import collections
 import logging
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from avoidd.config import Conformance
 from avoidd.vehicle import VehicleLimits
 
 log = logging.getLogger("avoidd.conformance")
+
+GRAVITY_M_S2 = 9.80665
+# (autopilot, type) -> the parameter bounding the turn rate, and omega_max(value, U).
+TURN_LIMIT_PARAMS: dict[tuple[str, str], tuple[tuple[str, Callable[[float, float], float]], ...]] = {
+    ("ardupilot", "copter"): (
+        ("WPNAV_ACCEL", lambda v, u: v / 100.0 / u),
+        ("ATC_RATE_Y_MAX", lambda v, u: math.radians(v)),
+    ),
+    ("px4", "copter"): (("MPC_ACC_HOR", lambda v, u: v / u), ("MC_YAWRATE_MAX", lambda v, u: math.radians(v))),
+    ("ardupilot", "rover"): (("ATC_ACCEL_MAX", lambda v, u: v / u), ("ACRO_TURN_RATE", lambda v, u: math.radians(v))),
+    ("px4", "rover"): (("RO_ACCEL_LIM", lambda v, u: v / u), ("RO_YAW_RATE_LIM", lambda v, u: math.radians(v))),
+    ("ardupilot", "plane"): (("ROLL_LIMIT_DEG", lambda v, u: GRAVITY_M_S2 * math.tan(math.radians(v)) / u),),
+    ("px4", "plane"): (("FW_R_LIM", lambda v, u: GRAVITY_M_S2 * math.tan(math.radians(v)) / u),),
+}
 
 CLOCK_LEAK = 0.01  # s/s: the offset estimate follows a vehicle clock up to 1 % slow
 OFFSET_RESET_S = 2.0  # a larger jump is a restarted vehicle or a clock that is not ours

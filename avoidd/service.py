@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 from avoidd.config import Config
+from avoidd.conformance import TURN_LIMIT_PARAMS
 from avoidd.control import Command, Controller, Sample, Telemetry, TickReport
 from avoidd.errors import AvoiddError
 from avoidd.frames import GeoOrigin
@@ -39,23 +40,9 @@ log = logging.getLogger("avoidd.service")
 MSG_HEARTBEAT, MSG_ATTITUDE, MSG_LOCAL_POSITION_NED, MSG_GLOBAL_POSITION_INT, MSG_HOME_POSITION = 0, 30, 32, 33, 242
 HEARTBEAT_LISTEN_HZ = 10.0
 CONTROL_QUEUE = 64
-GRAVITY_M_S2 = 9.80665
 PARAM_TIMEOUT_S = 10.0
 REPORT_EVERY_S = 10.0
 TELEMETRY_LOCK_SLACK = 0.25  # of a period: how long past the period the tick waits for the next position
-
-# (autopilot, type) -> the parameter bounding the turn rate, and omega_max(value, U).
-TURN_LIMIT_PARAMS: dict[tuple[str, str], tuple[tuple[str, Callable[[float, float], float]], ...]] = {
-    ("ardupilot", "copter"): (
-        ("WPNAV_ACCEL", lambda v, u: v / 100.0 / u),
-        ("ATC_RATE_Y_MAX", lambda v, u: math.radians(v)),
-    ),
-    ("px4", "copter"): (("MPC_ACC_HOR", lambda v, u: v / u), ("MC_YAWRATE_MAX", lambda v, u: math.radians(v))),
-    ("ardupilot", "rover"): (("ATC_ACCEL_MAX", lambda v, u: v / u), ("ACRO_TURN_RATE", lambda v, u: math.radians(v))),
-    ("px4", "rover"): (("RO_ACCEL_LIM", lambda v, u: v / u), ("RO_YAW_RATE_LIM", lambda v, u: math.radians(v))),
-    ("ardupilot", "plane"): (("ROLL_LIMIT_DEG", lambda v, u: GRAVITY_M_S2 * math.tan(math.radians(v)) / u),),
-    ("px4", "plane"): (("FW_R_LIM", lambda v, u: GRAVITY_M_S2 * math.tan(math.radians(v)) / u),),
-}
 
 
 class Clock(Protocol):
