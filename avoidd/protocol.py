@@ -290,7 +290,8 @@ class Connection:
         self.stats.ignored += 1
         return None
 
-    def _invalid(self) -> None:
+    def _invalid(self) -> Event | None:
+        """Nothing: the value was not finite or out of range (counted)."""
         self.stats.invalid += 1
         return None
 

@@ -175,7 +175,12 @@ async def _until_done(emu, sc: Scenario, clock, daemon: asyncio.Task[None]) -> N
 def _result(sc: Scenario, rows, modes: list[tuple[float, Mode]], wall_s: float) -> SimulationResult:  # type: ignore[no-untyped-def]
     world = sc.world()
     tx, ty = sc.target
-    ts, xs, ys, ths, ms, cmds = [], [], [], [], [], []
+    ts: list[float] = []
+    xs: list[float] = []
+    ys: list[float] = []
+    ths: list[float] = []
+    ms: list[Mode] = []
+    cmds: list[float] = []
     mode_time = {m.value: 0.0 for m in Mode}
     i, mode = 0, Mode.STANDBY
     reached, min_clear, transitions = False, math.inf, 0

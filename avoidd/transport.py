@@ -83,7 +83,9 @@ def parse_connection(spec: str, where: str = "connection") -> Endpoint:
 
 class Transport(Protocol):
     sent_errors: int
-    dropped: int
+
+    @property
+    def dropped(self) -> int: ...
 
     async def recv(self) -> bytes: ...
 
