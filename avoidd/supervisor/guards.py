@@ -56,8 +56,11 @@ def clearance(world: KnownWorld, idx: Sequence[int], cx: float, cy: float, radiu
 
 def collision_risk(
     world: KnownWorld, idx: Sequence[int], state: VehicleState, turn_radius_m: float, reach_m: float
-) -> bool:
+) -> float:
     """Condition C: heading towards an obstacle within 4 r_c (eq. 5.2), or any obstacle within reach.
+
+    Returns the distance of an obstacle that makes C hold (at most `reach_m`
+    when one is within reach), or infinity when C does not hold.
 
     Definition 26 alone looks only ahead. In discrete time a vehicle flying
     beside an obstacle (not towards it) can turn into it within a tick, so C
@@ -67,6 +70,7 @@ def collision_risk(
     are viable whatever the heading, so skipping the test there is safe.
     """
     look = 4.0 * turn_radius_m
+    heading_at = math.inf
     x, y = state.x_m, state.y_m
     ch, sh = math.cos(state.heading_rad), math.sin(state.heading_rad)
     obstacles = world.obstacles
@@ -75,9 +79,9 @@ def collision_risk(
             continue
         d = obstacles[i].distance(x, y, look)
         if d <= reach_m:
-            return True
+            return d
         if d <= look:
             _, qx, qy = obstacles[i].nearest(x, y)
             if (qx - x) * ch + (qy - y) * sh > 0.0:  # theta^T R > 0: moving towards it
-                return True
-    return False
+                heading_at = d
+    return heading_at

@@ -67,7 +67,10 @@ class SupervisorState:
     hood: tuple[int, ...] = ()
     next_release_check_s: float = -math.inf
     degraded_ticks: int = 0
-    memo: tuple[float, float, float] | None = None  # (t, left, right) clearances last computed exactly
+    # Last exact left and right clearances and the maneuver centres they were measured at.
+    memo: tuple[float, float, float, float, float, float] | None = None
+    # An obstacle within reach, seen from where: (its distance, x, y).
+    near_memo: tuple[float, float, float] | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -144,7 +147,7 @@ class Supervisor:
     @staticmethod
     def forget_neighbourhood(s: SupervisorState) -> SupervisorState:
         """Memory without the cached neighbourhood (its indices refer to the old world)."""
-        return replace(s, hood_center=None, hood=(), memo=None)
+        return replace(s, hood_center=None, hood=(), memo=None, near_memo=None)
 
     def side_clearance(self, state: VehicleState, side: int, hood: tuple[int, ...], horizon_m: float) -> float:
         """Clearance of the left (+1) or right (-1) maneuver from `state` (> 0: viable)."""
@@ -171,6 +174,7 @@ class Supervisor:
         degraded = False
         mode = s.mode
         memo = None if mode.avoiding else s.memo
+        near: tuple[float, float, float] | None = s.near_memo
 
         released = False
         if mode.avoiding:
@@ -183,6 +187,7 @@ class Supervisor:
                 if c_m > k.release and t_s >= next_check:
                     if self._rollout_clear(plus, side, hood):
                         released = True  # the maneuver ends: the guards below say where to
+                        memo = None
                     else:
                         next_check = t_s + self.release_check_period_s
             else:
@@ -196,24 +201,41 @@ class Supervisor:
                     cmd, clr = self._skirt(eff, u_m, c_m, side, local, horizon)
                     degraded = clr <= 0.0
         if released or not mode.avoiding:
-            if not local or not collision_risk(self.world, local, eff, k.rc, k.reach):
+            # A distance d measured from (x0, y0) is at most d + |P - (x0, y0)| from P now.
+            near = s.near_memo
+            if near is not None and near[0] + math.hypot(eff.x_m - near[1], eff.y_m - near[2]) <= k.reach:
+                risk = True
+            else:
+                near = None
+                d_near = collision_risk(self.world, local, eff, k.rc, k.reach) if local else math.inf
+                risk = d_near < math.inf
+                if d_near <= k.reach:
+                    near = (d_near, eff.x_m, eff.y_m)
+            if not risk:
                 event, cmd, clr = Event.NO_RISK, u_m, NO_OBSTACLE_M
             else:
                 plus = arc(eff, u_m, tau, speed)
-                # Between ticks a maneuver centre moves at most 2U (U along the path, r_c omega <= U
-                # as it turns) and the plus states lie a step off the path, so a clearance c
-                # measured at t_ref is still at least c - 2U (t - t_ref) - 4U tau now. While that
-                # bound keeps both maneuvers clear of any threshold, nothing needs measuring.
-                lower = -math.inf
+                # A clearance is 1-Lipschitz in the maneuver centre: measured c at centre C0, it is
+                # at least c - |C - C0| at C. While that bound keeps both maneuvers clear of any
+                # threshold, nothing needs measuring (and nothing is assumed about how the
+                # measured state moved between ticks).
+                lxy = center(plus, k.rc, 1)
+                rxy = center(plus, k.rc, -1)
+                low_l = low_r = -math.inf
                 if memo is not None and not released:
-                    drift = 2.0 * speed * (t_s - memo[0]) + 4.0 * speed * tau
-                    lower = min(memo[1], memo[2]) - drift
-                if lower > k.hysteresis:
-                    cl = cr = lower
+                    low_l = memo[0] - math.hypot(lxy[0] - memo[2], lxy[1] - memo[3])
+                    low_r = memo[1] - math.hypot(rxy[0] - memo[4], rxy[1] - memo[5])
+                if low_l > k.hysteresis:
+                    cl, ml = low_l, (memo[0], memo[2], memo[3]) if memo else (0.0, 0.0, 0.0)
                 else:
-                    cl = self.side_clearance(plus, 1, local, horizon)
-                    cr = self.side_clearance(plus, -1, local, horizon)
-                    memo = (t_s, min(cl, horizon), min(cr, horizon))
+                    cl = clearance(self.world, local, lxy[0], lxy[1], k.radius, horizon)
+                    ml = (min(cl, horizon), lxy[0], lxy[1])
+                if low_r > k.hysteresis:
+                    cr, mr = low_r, (memo[1], memo[4], memo[5]) if memo else (0.0, 0.0, 0.0)
+                else:
+                    cr = clearance(self.world, local, rxy[0], rxy[1], k.radius, horizon)
+                    mr = (min(cr, horizon), rxy[0], rxy[1])
+                memo = (ml[0], mr[0], ml[1], ml[2], mr[1], mr[2])
                 if cl > VIABLE_M or cr > VIABLE_M:
                     lfail = cl <= VIABLE_M or (mode is Mode.FAIL_LEFT and cl <= k.hysteresis)
                     rfail = cr <= VIABLE_M or (mode is Mode.FAIL_RIGHT and cr <= k.hysteresis)
@@ -243,6 +265,7 @@ class Supervisor:
             next_check,
             s.degraded_ticks + 1 if degraded else s.degraded_ticks,
             memo if not new_mode.avoiding else None,
+            near,
         )
         return s, Decision(cmd, new_mode, event, u_m, eff, clr, degraded)
 
