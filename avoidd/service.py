@@ -31,6 +31,7 @@ from avoidd.conformance import TURN_LIMIT_PARAMS
 from avoidd.control import Command, Controller, Sample, Telemetry, TickReport
 from avoidd.errors import AvoiddError
 from avoidd.frames import GeoOrigin
+from avoidd.notify import Notifier, watchdog_interval_s
 from avoidd.protocol import Attitude, CommandAck, Connection, Heartbeat, Home, ParamValue, Position, VehicleType
 from avoidd.transport import Transport, open_transport
 from avoidd.world import KnownWorld
@@ -125,6 +126,13 @@ class Service:
         self._params_wanted = self._turn_params()
         self._started_s = 0.0
         self._latency_warned_s = -math.inf
+        # systemd (Type=notify): READY=1 once the autopilot is heard, WATCHDOG=1 from the control
+        # loop (a stalled loop stops feeding it and systemd restarts the service), STATUS= lines.
+        self.notifier = Notifier.from_env()
+        self._watchdog_s = watchdog_interval_s()
+        self._ready_sent = False
+        self._next_watchdog_s = -math.inf
+        self._next_status_s = -math.inf
 
     # ------------------------------------------------------------------ lifecycle
 
@@ -155,6 +163,7 @@ class Service:
             self.transport.close()
 
     def _leave_safe(self) -> None:
+        self.notifier.stopping()
         c = self.controller
         if c is None or not c.phase.commanding:
             return
@@ -321,9 +330,28 @@ class Service:
                 self._send_wake.set()
             if self.on_tick is not None:
                 self.on_tick(report)
+            self._notify(now, report)
             if now >= next_report:
                 next_report = now + REPORT_EVERY_S
                 self._report(now, report)
+
+    def _notify(self, now: float, report: TickReport) -> None:
+        """Tell systemd: ready once the autopilot is heard, the watchdog from here, the mode and link state."""
+        n = self.notifier
+        if not n.enabled:
+            return
+        link = "autopilot heard" if self.telemetry.heartbeat is not None else "waiting for the autopilot"
+        mode = report.decision.mode.value if report.decision is not None else "-"
+        status = f"{report.phase.value}, mode {mode}, {link}"
+        if not self._ready_sent and self.telemetry.heartbeat is not None:
+            self._ready_sent = n.ready(status)
+            self._next_status_s = now + 1.0
+        if self._watchdog_s is not None and now >= self._next_watchdog_s:
+            n.watchdog()
+            self._next_watchdog_s = now + self._watchdog_s
+        if now >= self._next_status_s:
+            n.status(status)
+            self._next_status_s = now + 1.0
 
     def _report(self, now: float, report: TickReport) -> None:
         s = self.conn.stats
