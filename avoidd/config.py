@@ -33,7 +33,7 @@ import yaml
 
 from avoidd.errors import InputError
 from avoidd.protocol import Autopilot, VehicleType
-from avoidd.scenario import Scenario, load_scenario
+from avoidd.scenario import Scenario, Sensing, load_scenario
 from avoidd.transport import Endpoint, parse_connection
 from avoidd.vehicle import VehicleLimits
 
@@ -241,11 +241,25 @@ def _origin(r: _R, v: Any) -> tuple[float, float, float] | None:
 
 
 def _world(r: _R, v: Any) -> Scenario:
-    m = r.mapping(v, "world", {"scenario"})
+    """The world scenario; ``sensing`` (default: the scenario's own block) makes it a shadow-mapped world.
+
+    ``sensing: known`` flies the obstacles as fully known; ``sensing: {range_m: R}`` senses them within R
+    (chapter 6). The sensed obstacles are the scenario's: in the field a real sensor would take their place.
+    """
+    m = r.mapping(v, "world", {"scenario", "sensing"})
     if "scenario" not in m or not isinstance(m["scenario"], str):
         raise r.fail("world.scenario", "is required: the path of a scenario file whose obstacles are the world")
     p = Path(m["scenario"])
-    return load_scenario(p if p.is_absolute() else r.base / p)
+    sc = load_scenario(p if p.is_absolute() else r.base / p)
+    sen = m.get("sensing", "scenario")
+    if sen == "scenario":
+        return sc
+    if sen == "known":
+        return replace(sc, sensing=None)
+    if not isinstance(sen, Mapping) or "range_m" not in sen:
+        raise r.fail("world.sensing", f"must be scenario, known or {{range_m: R}}, got {sen!r}")
+    s = r.mapping(sen, "world.sensing", {"range_m"})
+    return replace(sc, sensing=Sensing(r.number(s["range_m"], "world.sensing.range_m", positive=True)))
 
 
 def _target(r: _R, v: Any) -> tuple[float, float]:

@@ -115,6 +115,12 @@ class Controller:
         )
         self._rebuild(replace(self.limits, max_turn_rate_rad_s=omega_max_rad_s))
 
+    def set_world(self, world: KnownWorld) -> None:
+        """A new known world (a knowledge update, eq. 6.1): the supervisor avoids it from this tick on."""
+        self.world = world
+        self.supervisor = self.supervisor.with_world(world)
+        self.memory = Supervisor.forget_neighbourhood(self.memory)
+
     def _rebuild(self, limits: VehicleLimits) -> None:
         self.limits = limits
         self.supervisor = replace(self.supervisor, limits=limits)

@@ -31,9 +31,11 @@ from avoidd.conformance import TURN_LIMIT_PARAMS
 from avoidd.control import Command, Controller, Sample, Telemetry, TickReport
 from avoidd.errors import AvoiddError
 from avoidd.frames import GeoOrigin
+from avoidd.mapping import ShadowMapping
 from avoidd.notify import Notifier, watchdog_interval_s
 from avoidd.protocol import Attitude, CommandAck, Connection, Heartbeat, Home, ParamValue, Position, VehicleType
 from avoidd.transport import Transport, open_transport
+from avoidd.vehicle import VehicleState
 from avoidd.world import KnownWorld
 
 log = logging.getLogger("avoidd.service")
@@ -110,6 +112,12 @@ class Service:
         self.params: dict[str, float] = {}
         self.controller: Controller | None = None
         self.world = cfg.scenario.world() if cfg.scenario is not None else KnownWorld(())
+        # A shadow-mapped world (chapter 6): the supervisor flies what `mapping` knows, updated off the tick.
+        sensing = cfg.scenario.sensing if cfg.scenario is not None else None
+        self.mapping = (
+            ShadowMapping(self.world.obstacles, sensing.range_m, cell_m=self.world.cell_m) if sensing else None
+        )
+        self._world_slot: KnownWorld | None = None  # the latest known world, not yet given to the controller
         self.last_report: TickReport | None = None
         self.position_to_send = Latency()
         self.tick_to_send = Latency()
@@ -158,6 +166,8 @@ class Service:
                 tg.create_task(self._tick(), name="tick")
                 tg.create_task(self._send(), name="send")
                 tg.create_task(self._heartbeat(), name="heartbeat")
+                if self.mapping is not None:
+                    tg.create_task(self._sense(self.mapping), name="mapping")
         finally:
             self._leave_safe()
             self.transport.close()
@@ -259,7 +269,16 @@ class Service:
             limits = self.cfg.limits(found[0])
         else:
             limits = self.cfg.limits()
-        c = Controller(self.cfg, self.world, limits)
+        world = self.world
+        if self.mapping is not None:
+            # What the sensor sees from the first position (the knowledge update, eq. 6.1, of Obst_0).
+            while self.telemetry.position is None:
+                await self.clock.sleep(0.05)
+            p: Position = self.telemetry.position.value  # type: ignore[union-attr,assignment]
+            world = await asyncio.to_thread(self.mapping.initial_world, VehicleState(p.x_m, p.y_m, 0.0))
+            log.info("shadow mapping: range %g m, %d obstacle parts known at the start",
+                     self.mapping.model.range_m, len(world.obstacles))  # fmt: skip
+        c = Controller(self.cfg, world, limits)
         found = self._turn_limit_from_params()
         if found is not None:
             c.set_turn_limit(*found)
@@ -320,6 +339,9 @@ class Service:
             self._position_pending = False
             last = now
             self._deadline_s = now + self.cfg.tick_s * (1.0 + TELEMETRY_LOCK_SLACK if on_telemetry else 1.0)
+            if self._world_slot is not None:  # a knowledge update finished since the last tick: swap it in
+                c.set_world(self._world_slot)
+                self._world_slot = None
             cmd, report = c.tick(now, self.telemetry)
             self.last_report = report
             if cmd.set_mode is not None:
@@ -352,6 +374,30 @@ class Service:
         if now >= self._next_status_s:
             n.status(status)
             self._next_status_s = now + 1.0
+
+    async def _sense(self, mapping: ShadowMapping) -> None:
+        """The knowledge update (eq. 6.1) at the mapping's own rate, in a worker thread, off the tick.
+
+        An update takes tens of milliseconds, so it never runs in the tick: it runs in a thread on the
+        latest position, and its world waits in a latest-value slot for the next tick to swap it in. The
+        sensed obstacles are the configured world's (a stand-in: in the field a real sensor replaces
+        them). A late update is safe: knowledge only shrinks and always contains the real obstacles, so
+        the world the tick flies meanwhile is a superset of the newer one.
+        """
+        while self.controller is None:
+            await self.clock.sleep(0.05)
+        seen = None
+        while True:
+            pos = self.telemetry.position
+            if pos is not None and pos is not seen:
+                seen = pos
+                p: Position = pos.value  # type: ignore[assignment]
+                state = VehicleState(p.x_m, p.y_m, 0.0)
+                new = await asyncio.to_thread(mapping.update, state, self.clock.now_s())
+                if new is not None:
+                    self._world_slot = new
+                    log.debug("knowledge update: %d obstacle parts known", len(new.obstacles))
+            await self.clock.sleep(mapping.period_s)
 
     def _report(self, now: float, report: TickReport) -> None:
         s = self.conn.stats

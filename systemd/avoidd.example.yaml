@@ -9,7 +9,10 @@ connection: udpin:0.0.0.0:14550
 autopilot: {flavour: ardupilot, type: copter, sysid: 1, compid: 1}
 
 # The known world: a scenario file's obstacles (paths are relative to this file).
-world: {scenario: ../examples/fig7_02_convex_polygon.yaml}
+# sensing: scenario (the default: shadow-mapped, chapter 6, when the scenario has a `sensing:` block),
+# known (every obstacle known from the start), or {range_m: R} (sensed within R, updated in flight off
+# the control tick). The sensed obstacles are the scenario's: in the field a real sensor replaces them.
+world: {scenario: ../examples/fig7_02_convex_polygon.yaml, sensing: scenario}
 
 # U, omega_max, T_d and epsilon: from_scenario, or given here, for example
 #   vehicle: {speed_m_s: 10.0, max_turn_rate_rad_s: from_autopilot, delay_s: 0.1, tolerance_m: auto}

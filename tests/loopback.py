@@ -1,0 +1,103 @@
+"""The daemon (`avoidd.service.Service`) against sim_bridge's emulator on 127.0.0.1, on one scaled clock.
+
+`fly(scenario_path, config)` flies until the vehicle reaches the scenario's
+target (or its time is up) and returns what both sides saw: the emulator's
+trajectory, the daemon's mode transitions (service-clock seconds) and the
+service itself (its counters, its recorder). `config` is the daemon's YAML
+document minus the connection, which is filled in with the emulator's port.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from avoidd.config import parse_config
+from avoidd.control import TickReport
+from avoidd.scenario import load_scenario
+from avoidd.service import Service
+from avoidd.supervisor import Mode
+from sim_bridge import DEFAULT_ORIGIN, Emulator, ScaledClock
+
+SMALL = """
+name: one_circle_ahead
+vehicle: {speed_m_s: 10.0, max_turn_rate_rad_s: 0.5, delay_s: 0.05, step_s: 0.05}
+start: [0.0, 0.0, 0.0]
+target: [300.0, 10.0]
+arrival_radius_m: 10.0
+max_time_s: 60.0
+obstacles:
+  - {type: circle, center: [150.0, 0.0], radius: 30.0}
+  - {type: polygon, points: [[220.0, 40.0], [260.0, 40.0], [260.0, 90.0], [220.0, 90.0]]}
+"""
+
+ORIGIN = {"lat_deg": DEFAULT_ORIGIN.lat_deg, "lon_deg": DEFAULT_ORIGIN.lon_deg, "alt_m": DEFAULT_ORIGIN.alt_m}
+
+
+def write_small(tmp_path: Path) -> Path:
+    p = tmp_path / "world.yaml"
+    p.write_text(SMALL)
+    return p
+
+
+def base_config(tick_hz: float = 20.0) -> dict[str, Any]:
+    """The parts of the daemon's configuration every loopback test shares."""
+    return {
+        "autopilot": {"flavour": "ardupilot", "type": "copter", "sysid": 1, "compid": 1},
+        "mission": "point_and_go",
+        "origin": dict(ORIGIN),
+        "rates": {"tick_hz": tick_hz},
+        "failsafe": {"telemetry_timeout_s": 0.5},
+        "recording": {"enabled": False},
+    }
+
+
+@dataclass
+class Flight:
+    emu: Emulator
+    svc: Service
+    modes: list[tuple[float, Mode]] = field(default_factory=list)  # (service clock s, mode) at each change
+    reached: bool = False
+
+
+async def fly(
+    scenario_path: Path,
+    config: dict[str, Any],
+    *,
+    speedup: float = 8.0,
+    emulator: dict[str, Any] | None = None,
+    max_s: float | None = None,
+    transport: Any = None,
+) -> Flight:
+    sc = load_scenario(scenario_path)
+    clock = ScaledClock(speedup)
+    emu = Emulator(sc, autopilot="ardupilot", vehicle_type="copter", clock=clock, mode="hold", **(emulator or {}))
+    async with emu.running("udpin:127.0.0.1:0"):
+        _, port = await emu.wait_ready()
+        cfg = parse_config({**config, "connection": f"udpout:127.0.0.1:{port}"}, "<test>", scenario_path.parent)
+        flight = Flight(emu, Service(cfg, clock=clock, transport=transport))
+
+        def on_tick(r: TickReport) -> None:
+            if r.decision is not None and (not flight.modes or flight.modes[-1][1] is not r.decision.mode):
+                flight.modes.append((clock.now_s(), r.decision.mode))
+
+        flight.svc.on_tick = on_tick
+        daemon = asyncio.create_task(flight.svc.run())
+        tx, ty = sc.target
+        limit = sc.max_time_s if max_s is None else max_s
+        try:
+            while emu.now_s() <= limit and not daemon.done():
+                p = emu.pose
+                if math.hypot(tx - p.x_m, ty - p.y_m) <= sc.arrival_radius_m:
+                    flight.reached = True
+                    break
+                await clock.sleep(sc.limits.step_s)
+        finally:
+            daemon.cancel()
+            with contextlib.suppress(asyncio.CancelledError):
+                await daemon
+    return flight
