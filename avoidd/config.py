@@ -33,6 +33,7 @@ import yaml
 
 from avoidd.errors import InputError
 from avoidd.protocol import Autopilot, VehicleType
+from avoidd.recording import RecordingConfig
 from avoidd.scenario import Scenario, Sensing, load_scenario
 from avoidd.transport import Endpoint, parse_connection
 from avoidd.vehicle import VehicleLimits
@@ -114,6 +115,7 @@ class Config:
     failsafe: Failsafe = field(default_factory=Failsafe)
     conformance: Conformance = field(default_factory=Conformance)
     logging: LoggingConfig = field(default_factory=LoggingConfig)
+    recording: RecordingConfig = field(default_factory=RecordingConfig)
     source: str = "<config>"
 
     @property
@@ -345,7 +347,23 @@ SECTIONS: dict[str, tuple[str, Callable[[_R, Any], Any]]] = {
         ),
     ),
     "logging": ("logging", _logging),
+    "recording": (
+        "recording",
+        lambda r, v: r.section(
+            v,
+            "recording",
+            RecordingConfig,
+            {"enabled": r.boolean, "dir": lambda x, k: _path(r, x, k)},
+        ),
+    ),
 }
+
+
+def _path(r: _R, v: Any, key: str) -> Path:
+    if not isinstance(v, str) or not v:
+        raise r.fail(key, f"must be a path, got {v!r}")
+    p = Path(v)
+    return p if p.is_absolute() else r.base / p
 
 
 def parse_config(doc: Any, source: str = "<config>", base: Path | None = None) -> Config:

@@ -34,6 +34,7 @@ from avoidd.frames import GeoOrigin
 from avoidd.mapping import ShadowMapping
 from avoidd.notify import Notifier, watchdog_interval_s
 from avoidd.protocol import Attitude, CommandAck, Connection, Heartbeat, Home, ParamValue, Position, VehicleType
+from avoidd.recording import Recorder, open_recorder
 from avoidd.transport import Transport, open_transport
 from avoidd.vehicle import VehicleState
 from avoidd.world import KnownWorld
@@ -112,6 +113,7 @@ class Service:
         self.params: dict[str, float] = {}
         self.controller: Controller | None = None
         self.world = cfg.scenario.world() if cfg.scenario is not None else KnownWorld(())
+        self.recorder: Recorder | None = None
         # A shadow-mapped world (chapter 6): the supervisor flies what `mapping` knows, updated off the tick.
         sensing = cfg.scenario.sensing if cfg.scenario is not None else None
         self.mapping = (
@@ -148,6 +150,9 @@ class Service:
         """Open the link and run the tasks; raises when one fails (after leaving the vehicle safe)."""
         if self.transport is None:
             self.transport = await open_transport(self.cfg.endpoint)
+        self.recorder = open_recorder(self.cfg.recording, self.clock.now_s)
+        if self.recorder is not None:  # every frame, both directions, into the session's tlog
+            self.tap = _both(self.recorder.tap, self.tap)
         self._started_s = self.clock.now_s()
         log.info(
             "avoidd on %s: autopilot %s/%s sysid %d compid %d, mission %s, tick %g Hz",
@@ -170,6 +175,8 @@ class Service:
                     tg.create_task(self._sense(self.mapping), name="mapping")
         finally:
             self._leave_safe()
+            if self.recorder is not None:
+                self.recorder.close()
             self.transport.close()
 
     def _leave_safe(self) -> None:
@@ -512,6 +519,18 @@ class Service:
 
 
 _MODE_INDEX = {m: i for i, m in enumerate(("standby", "test", "fail_left", "fail_right", "avoid_left", "avoid_right"))}
+
+
+def _both(first: Tap, second: Tap | None) -> Tap:
+    """A tap that calls `first`, then `second` (the caller's own) if there is one."""
+    if second is None:
+        return first
+
+    def tap(frame: bytes, outgoing: bool) -> None:
+        first(frame, outgoing)
+        second(frame, outgoing)
+
+    return tap
 
 
 async def run_service(cfg: Config, **kwargs: object) -> None:
