@@ -1,15 +1,19 @@
-"""`avoidd --sim SCENARIO.yaml`: the emulator and the daemon on loopback, over real MAVLink, in one process.
+"""`avoidd --sim SCENARIO.yaml`: the emulator as a child process and the daemon in this one, over loopback MAVLink.
 
-sim_bridge's `Emulator` listens on ``udpin:127.0.0.1:<free port>``; the daemon
-connects to it with ``udpout:`` exactly as it would to an autopilot. Both
-run on one clock, K times faster with ``--speedup K``. The outputs are those
-of `avoidd simulate` (trajectory.csv, summary.json, plot.png), but the
-trajectory is the emulator's own (one row per scenario step), with the mode
-the daemon last reported and the turn-rate command the emulator last
-received; ``session.tlog`` holds every frame of the session, both directions.
+The daemon listens on ``udpin:127.0.0.1:<free port>``; the emulator is
+started as ``python -m sim_bridge SCENARIO --connect udpout:127.0.0.1:PORT
+--speedup K --trajectory-out FILE``, exactly as it would be by hand in a
+second terminal, and is always terminated (SIGTERM, then SIGKILL) on the way
+out; its stderr and the daemon's log go to ``session.log``. Both run K times
+faster with ``--speedup K`` (each on its own scaled monotonic clock). The
+outputs are those of `avoidd simulate` (trajectory.csv, summary.json,
+plot.png), but the trajectory is the emulator's own (one row per scenario
+step, written by the emulator when it stops), with the mode the daemon last
+reported and the turn-rate command the emulator last received;
+``session.tlog`` holds every frame of the session, both directions.
 
-avoidd's core never imports sim_bridge; this entry point (a shell, like the
-command line) does, lazily, because flying the emulator is what it is for.
+avoidd never imports sim_bridge: the emulator is a program this entry point
+runs, as a test bench would.
 
 Also here: `run_daemon`, the body of ``avoidd run --config FILE``.
 """
@@ -18,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import csv
 import logging
 import math
 import signal
@@ -34,6 +39,7 @@ from avoidd.service import Service, ServiceError
 from avoidd.simulate import SimulationResult, Trajectory, write_outputs
 from avoidd.supervisor import Mode
 from avoidd.tlog import TlogWriter
+from avoidd.transport import open_transport
 
 log = logging.getLogger("avoidd.sim")
 
@@ -95,11 +101,53 @@ class SimOutcome:
     tlog_path: Path
 
 
+# sim-bridge's default origin (PX4 SITL's home, Zurich), given to both sides explicitly.
+SIM_ORIGIN = (47.397742, 8.545594, 488.0)
+TERMINATE_GRACE_S = 10.0  # wall seconds the emulator gets to write its trajectory after SIGTERM
+STARTUP_SLACK_S = 10.0  # scenario seconds past max_time_s before giving up on an emulator that never spoke
+
+
+class ScaledClock:
+    """t = K (t_monotonic - t_created): the daemon's clock under ``--speedup K``."""
+
+    def __init__(self, speedup: float = 1.0) -> None:
+        self.speedup = float(speedup)
+        self._origin_s = time.monotonic()
+
+    def now_s(self) -> float:
+        return (time.monotonic() - self._origin_s) * self.speedup
+
+    async def sleep(self, duration_s: float) -> None:
+        await asyncio.sleep(max(0.0, duration_s) / self.speedup)
+
+
+@dataclass(frozen=True, slots=True)
+class Row:
+    """One row of the emulator's trajectory file (core frame, its own clock)."""
+
+    time_s: float
+    x_m: float
+    y_m: float
+    heading_rad: float
+    command_rad_s: float
+
+
+def read_emulator_trajectory(path: Path) -> list[Row]:
+    """sim-bridge's ``--trajectory-out`` CSV (t,x,y,theta,omega_cmd,mode; omega_cmd empty before the first)."""
+    with path.open(newline="", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    return [
+        Row(float(r["t"]), float(r["x"]), float(r["y"]), float(r["theta"]),
+            float(r["omega_cmd"]) if r["omega_cmd"] else math.nan)
+        for r in rows
+    ]  # fmt: skip
+
+
 def _sim_config(
-    sc: Scenario, scenario_path: str, port: int, origin: tuple[float, float, float], autopilot: str, vtype: str
+    sc: Scenario, scenario_path: str, origin: tuple[float, float, float], autopilot: str, vtype: str
 ):  # type: ignore[no-untyped-def]
     doc = {
-        "connection": f"udpout:127.0.0.1:{port}",
+        "connection": "udpin:127.0.0.1:0",
         "autopilot": {"flavour": autopilot, "type": vtype, "sysid": 1, "compid": 1},
         "world": {"scenario": str(Path(scenario_path).resolve())},
         "vehicle": "from_scenario",
@@ -108,6 +156,22 @@ def _sim_config(
         "failsafe": {"telemetry_timeout_s": max(0.5, 5.0 * sc.limits.step_s)},
     }
     return parse_config(doc, f"--sim {scenario_path}")
+
+
+def emulator_command(
+    scenario_path: str, port: int, *, speedup: float, autopilot: str, vehicle_type: str, trajectory: Path
+) -> list[str]:
+    """The emulator's command line: the one a second terminal would run, on loopback."""
+    # A copter or rover waits at the start in HOLD until the daemon takes it into GUIDED, so that the
+    # supervisor has it from the first metre, as headless; a plane cannot wait: it starts in GUIDED.
+    start_mode = "guided" if vehicle_type == "plane" else "hold"
+    return [
+        sys.executable, "-m", "sim_bridge", str(Path(scenario_path).resolve()),
+        "--autopilot", autopilot, "--type", vehicle_type, "--mode", start_mode,
+        "--origin", ",".join(repr(v) for v in SIM_ORIGIN),
+        "--connect", f"udpout:127.0.0.1:{port}", "--speedup", repr(speedup),
+        "--trajectory-out", str(trajectory),
+    ]  # fmt: skip
 
 
 async def fly(
@@ -119,55 +183,102 @@ async def fly(
     vehicle_type: str = "copter",
     plot: bool = True,
 ) -> SimOutcome:
-    """Fly the scenario over MAVLink; write the outputs; return the result."""
-    from sim_bridge import Emulator, ScaledClock  # the emulator: only this entry point needs it
-
+    """Fly the scenario over MAVLink against the emulator (a child process); write the outputs; return the result."""
     sc = load_scenario(scenario_path)
+    cfg = _sim_config(sc, scenario_path, SIM_ORIGIN, autopilot, vehicle_type)
     clock = ScaledClock(speedup)
-    # A copter or rover waits at the start in HOLD until the daemon takes it into GUIDED, so that the
-    # supervisor has it from the first metre, as headless; a plane cannot wait: it starts in GUIDED.
-    start_mode = "guided" if vehicle_type == "plane" else "hold"
-    emu = Emulator(sc, autopilot=autopilot, vehicle_type=vehicle_type, clock=clock, mode=start_mode)
     out_dir.mkdir(parents=True, exist_ok=True)
-    tlog_path = out_dir / "session.tlog"
+    tlog_path, log_path = out_dir / "session.tlog", out_dir / "session.log"
+    traj_path = out_dir / "emulator_trajectory.csv"
+    traj_path.unlink(missing_ok=True)
     epoch = time.time()  # the tlog convention is unix time: one reading at the start, the scaled clock after
     t_start = clock.now_s()
     modes: list[tuple[float, Mode]] = []
+    transport = await open_transport(cfg.endpoint)
+    port = transport.local_address[1]
+    log_path.write_bytes(b"")
+    handler = logging.FileHandler(log_path, mode="a")  # O_APPEND, as the emulator's stderr: lines interleave whole
+    handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
+    logging.getLogger("avoidd").addHandler(handler)
 
-    with tlog_path.open("wb") as f:
+    with tlog_path.open("wb") as f, log_path.open("ab") as child_log:
         writer = TlogWriter(f, clock=lambda: epoch + (clock.now_s() - t_start))
 
         def tap(frame: bytes, outgoing: bool) -> None:
             writer.write(frame)
 
+        svc: Service
+
         def on_tick(r: TickReport) -> None:
             if r.decision is not None and (not modes or modes[-1][1] is not r.decision.mode):
-                modes.append((emu.now_s(), r.decision.mode))
+                modes.append((_vehicle_time_s(svc, clock), r.decision.mode))
 
+        svc = Service(cfg, clock=clock, transport=transport, tap=tap, on_tick=on_tick)
         wall0 = time.perf_counter()
-        async with emu.running("udpin:127.0.0.1:0"):
-            _, port = await emu.wait_ready()
-            o = emu.origin
-            cfg = _sim_config(sc, scenario_path, port, (o.lat_deg, o.lon_deg, o.alt_m), autopilot, vehicle_type)
-            svc = Service(cfg, clock=clock, tap=tap, on_tick=on_tick)
+        cmd = emulator_command(
+            scenario_path, port, speedup=speedup, autopilot=autopilot, vehicle_type=vehicle_type, trajectory=traj_path
+        )
+        proc = await asyncio.create_subprocess_exec(*cmd, stdin=asyncio.subprocess.DEVNULL, stderr=child_log)
+        try:
             async with asyncio.TaskGroup() as tg:
                 daemon = tg.create_task(svc.run(), name="daemon")
-                tg.create_task(_until_done(emu, sc, clock, daemon), name="watch")
+                tg.create_task(_until_done(svc, proc, sc, clock, daemon), name="watch")
+        finally:
+            await _terminate(proc)
+            logging.getLogger("avoidd").removeHandler(handler)
+            handler.close()
         wall = time.perf_counter() - wall0
-    result = _result(sc, emu.trajectory, modes, wall)
+    if not traj_path.exists():
+        raise ServiceError(f"the emulator wrote no trajectory (exit code {proc.returncode}; see {log_path})")
+    result = _result(sc, read_emulator_trajectory(traj_path), modes, wall)
+    traj_path.unlink()
     write_outputs(result, out_dir, plot=plot)
     return SimOutcome(result, out_dir, tlog_path)
 
 
-async def _until_done(emu, sc: Scenario, clock, daemon: asyncio.Task[None]) -> None:  # type: ignore[no-untyped-def]
-    """Wait until the vehicle arrives or the scenario's time is up, then stop the daemon."""
-    tx, ty = sc.target
+def _vehicle_time_s(svc: Service, clock: ScaledClock) -> float:
+    """Now on the emulator's clock: the latest position's time_boot_ms, plus the time since it arrived."""
+    pos = svc.telemetry.position
+    if pos is None:
+        return 0.0
+    return pos.value.time_boot_ms / 1000.0 + (clock.now_s() - pos.rx_s)  # type: ignore[union-attr]
+
+
+async def _terminate(proc: asyncio.subprocess.Process) -> None:
+    """SIGTERM (the emulator writes its trajectory and exits), SIGKILL if it does not within the grace."""
+    if proc.returncode is not None:
+        return
+    proc.terminate()
     try:
-        while emu.now_s() <= sc.max_time_s and not daemon.done():
-            p = emu.pose
-            if math.hypot(tx - p.x_m, ty - p.y_m) <= sc.arrival_radius_m:
-                break
+        async with asyncio.timeout(TERMINATE_GRACE_S):
+            await proc.wait()
+    except TimeoutError:
+        log.error("the emulator did not stop within %g s of SIGTERM: killed", TERMINATE_GRACE_S)
+        proc.kill()
+        await proc.wait()
+
+
+async def _until_done(  # type: ignore[no-untyped-def]
+    svc: Service, proc: asyncio.subprocess.Process, sc: Scenario, clock, daemon: asyncio.Task[None]
+) -> None:
+    """Wait until the vehicle arrives, the scenario's time is up or the emulator exits; then stop the daemon."""
+    tx, ty = sc.target
+    t0 = clock.now_s()
+    try:
+        while not daemon.done() and proc.returncode is None:
+            pos = svc.telemetry.position
+            if pos is None:
+                if clock.now_s() - t0 > sc.max_time_s + STARTUP_SLACK_S:
+                    raise ServiceError("the emulator never sent a position")
+            else:
+                p = pos.value
+                if p.time_boot_ms / 1000.0 > sc.max_time_s:  # type: ignore[union-attr]
+                    break
+                if math.hypot(tx - p.x_m, ty - p.y_m) <= sc.arrival_radius_m:  # type: ignore[union-attr]
+                    break
             await clock.sleep(sc.limits.step_s)
+        if proc.returncode is not None:
+            raise ServiceError(f"the emulator exited early with code {proc.returncode}")
     finally:
         daemon.cancel()
 

@@ -7,8 +7,12 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import csv
+import math
+import signal
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 from typing import NoReturn
 
 from avoidd.errors import InputError
@@ -66,7 +70,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--roll-lag", type=float, metavar="S", help="plane: first-order bank lag time constant")
     p.add_argument("--delay-s", type=float, help="command delay T_d (default: the scenario's)")
     p.add_argument("--quiet", action="store_true", help="no status line on stderr")
+    p.add_argument(
+        "--trajectory-out",
+        metavar="FILE",
+        help="on exit (also SIGTERM, Ctrl-C) write the integrated trajectory here as CSV, one row per scenario step",
+    )
     return p
+
+
+TRAJECTORY_COLUMNS = ("t", "x", "y", "theta", "omega_cmd", "mode")
+
+
+def write_trajectory(emu: Emulator, path: str | Path) -> None:
+    """t,x,y,theta,omega_cmd,mode: the pose each step_s, the last turn-rate command received (empty before one)."""
+    with Path(path).open("w", newline="", encoding="utf-8") as f:
+        w = csv.writer(f)
+        w.writerow(TRAJECTORY_COLUMNS)
+        for r in emu.trajectory:
+            cmd = repr(r.command_rad_s) if math.isfinite(r.command_rad_s) else ""
+            w.writerow((repr(r.time_s), repr(r.x_m), repr(r.y_m), repr(r.heading_rad), cmd, r.mode))
 
 
 def make_emulator(args: argparse.Namespace) -> tuple[Emulator, str]:
@@ -91,8 +113,18 @@ def make_emulator(args: argparse.Namespace) -> tuple[Emulator, str]:
     return emu, str(address)
 
 
-async def _serve(emu: Emulator, address: str, quiet: bool) -> None:
+async def _serve(emu: Emulator, address: str, quiet: bool, trajectory_out: str | None = None) -> None:
+    try:
+        await _fly(emu, address, quiet)
+    finally:
+        if trajectory_out is not None:
+            write_trajectory(emu, trajectory_out)
+
+
+async def _fly(emu: Emulator, address: str, quiet: bool) -> None:
     task = await emu.start(address)
+    # SIGTERM (what a parent such as `avoidd --sim` sends) stops the emulator as Ctrl-C does, through finally.
+    asyncio.get_running_loop().add_signal_handler(signal.SIGTERM, task.cancel)
     host, port = await emu.wait_ready()
     if not quiet:
         print(
@@ -100,14 +132,20 @@ async def _serve(emu: Emulator, address: str, quiet: bool) -> None:
             f"(local {host}:{port}), mode {emu.vehicle.mode_name}, {'armed' if emu.armed else 'disarmed'}",
             file=sys.stderr,
         )
-    await task
+    try:
+        await task
+    except asyncio.CancelledError:
+        current = asyncio.current_task()
+        if current is not None and current.cancelling():
+            raise  # we are being cancelled ourselves (Ctrl-C): pass it on
+        # else SIGTERM cancelled the emulator: a clean stop
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         emu, address = make_emulator(args)
-        asyncio.run(_serve(emu, address, args.quiet))
+        asyncio.run(_serve(emu, address, args.quiet, args.trajectory_out))
     except InputError as e:
         print(f"{PROG}: {e}", file=sys.stderr)
         return 2

@@ -1,4 +1,4 @@
-"""`avoidd --sim`: the thesis examples flown over loopback MAVLink match the headless outcome.
+"""`avoidd --sim`: the thesis examples flown over loopback MAVLink (the emulator a child process) match headless.
 
 Three examples run by default (a wall, a convex polygon, a mixed world); set
 AVOIDD_ALL_EXAMPLES=1 to fly every completely known thesis example.
@@ -6,6 +6,7 @@ AVOIDD_ALL_EXAMPLES=1 to fly every completely known thesis example.
 
 from __future__ import annotations
 
+import ast
 import csv
 import json
 import os
@@ -67,8 +68,11 @@ def test_sim_writes_outputs_and_a_tlog_of_both_directions(tmp_path: Path, capsys
     out = tmp_path / "out"
     assert main(["--sim", str(scenario), "--out", str(out), "--speedup", "6"]) == 0
     assert "reached" in capsys.readouterr().out
-    for f in ("trajectory.csv", "summary.json", "plot.png", "session.tlog"):
+    for f in ("trajectory.csv", "summary.json", "plot.png", "session.tlog", "session.log"):
         assert (out / f).stat().st_size > 0
+    assert sorted(p.name for p in out.iterdir()) == ["plot.png", "session.log", "session.tlog", "summary.json",
+                                                    "trajectory.csv"]  # fmt: skip
+    assert "sim-bridge: ardupilot copter on udpout:127.0.0.1:" in (out / "session.log").read_text()
     stats = TlogStats()
     records = list(read_tlog((out / "session.tlog").read_bytes(), stats))
     assert stats.bad_frames == 0 and stats.truncated_bytes == 0
@@ -99,3 +103,38 @@ def test_sim_bad_input_exits_2(argv: list[str], words: str, tmp_path: Path, caps
     assert code == 2
     err = capsys.readouterr().err.strip()
     assert words in err and len(err.splitlines()) <= 3
+
+
+def test_avoidd_never_imports_sim_bridge() -> None:
+    """The emulator is a program `--sim` runs (`python -m sim_bridge`), not a module the daemon imports."""
+    for path in (Path(__file__).parent.parent / "avoidd").rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else []
+            if isinstance(node, ast.ImportFrom):
+                names = [node.module or ""]
+            assert not any(n.split(".")[0] == "sim_bridge" for n in names), f"{path} imports sim_bridge"
+
+
+def test_the_emulator_is_stopped_when_the_daemon_fails(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A daemon that cannot start (here: no turn-rate limit ever) still terminates its emulator child."""
+    import asyncio
+
+    from avoidd import sim_run
+
+    started: list[asyncio.subprocess.Process] = []
+    real_exec = asyncio.create_subprocess_exec
+
+    async def spy(*args, **kwargs):  # type: ignore[no-untyped-def]
+        p = await real_exec(*args, **kwargs)
+        started.append(p)
+        return p
+
+    async def broken(self) -> None:  # type: ignore[no-untyped-def]
+        await asyncio.sleep(0.5)
+        raise sim_run.ServiceError("injected")
+
+    monkeypatch.setattr(asyncio, "create_subprocess_exec", spy)
+    monkeypatch.setattr(sim_run.Service, "run", broken)
+    with pytest.raises(BaseExceptionGroup):
+        asyncio.run(sim_run.fly(str(write_scenario(tmp_path)), tmp_path / "out", speedup=4.0, plot=False))
+    assert len(started) == 1 and started[0].returncode is not None

@@ -85,3 +85,28 @@ async def test_the_console_script_runs_and_is_seen(scenario_file):
         proc.terminate()
         await proc.wait()
     assert proc.returncode is not None
+
+
+@pytest.mark.asyncio
+async def test_sigterm_writes_the_trajectory_and_exits_0(scenario_file, tmp_path):
+    client = await MavClient.open()
+    out = tmp_path / "trajectory.csv"
+    proc = await asyncio.create_subprocess_exec(
+        sys.executable, "-m", "sim_bridge", str(scenario_file), "--autopilot", "px4",
+        "--connect", f"udpout:127.0.0.1:{client.port}", "--speedup", "5", "--quiet", "--trajectory-out", str(out),
+        stderr=subprocess.PIPE,
+    )  # fmt: skip
+    try:
+        async with asyncio.timeout(15.0):
+            await client.wait_for("HEARTBEAT", timeout_s=15.0)
+            await asyncio.sleep(0.2)  # about a simulated second
+    finally:
+        client.close()
+        proc.terminate()
+        _, err = await proc.communicate()
+    assert proc.returncode == 0, err.decode()
+    rows = out.read_text().splitlines()
+    assert rows[0] == "t,x,y,theta,omega_cmd,mode" and len(rows) > 10
+    t = [float(r.split(",")[0]) for r in rows[1:]]
+    assert t[0] == 0.0 and all(b > a for a, b in zip(t, t[1:], strict=False))
+    assert rows[1].split(",")[4] == ""  # no command received yet
