@@ -32,11 +32,14 @@ from typing import Any
 import yaml
 
 from avoidd.errors import InputError
+from avoidd.frames import GeoOrigin
+from avoidd.geometry.obstacles import Obstacle
 from avoidd.protocol import Autopilot, VehicleType
 from avoidd.recording import RecordingConfig
 from avoidd.scenario import Scenario, Sensing, load_scenario
 from avoidd.transport import Endpoint, parse_connection
 from avoidd.vehicle import VehicleLimits
+from avoidd.worldfiles import GeoWorld, is_world_file, read_world_file
 
 FROM_AUTOPILOT = "from_autopilot"
 
@@ -99,6 +102,23 @@ class LoggingConfig:
 
 
 @dataclass(frozen=True)
+class WorldConfig:
+    """`world: {scenario: FILE, files: [{path, origin: [lat, lon]}], fence: true, fence_refresh_s: 30}`.
+
+    `files` are GeoJSON or QGroundControl .plan files (avoidd.worldfiles); each origin is the geodetic
+    point at the local frame's (0, 0), by default the configuration's `origin`. `obstacles` are the
+    files' own, in the local frame (the scenario's are `Config.scenario`'s). With `fence` the
+    autopilot's fence is downloaded over MAVLink and added to them (avoidd.fence).
+    """
+
+    scenario: Scenario | None = None
+    files: tuple[tuple[str, GeoWorld, GeoOrigin | None], ...] = ()
+    obstacles: tuple[Obstacle, ...] = ()
+    fence: bool = False
+    fence_refresh_s: float = 30.0
+
+
+@dataclass(frozen=True)
 class Config:
     connection: str
     endpoint: Endpoint
@@ -108,6 +128,7 @@ class Config:
     mission: str = "point_and_go"
     target: tuple[float, float] | None = None
     scenario: Scenario | None = None
+    world: WorldConfig = field(default_factory=WorldConfig)
     origin: tuple[float, float, float] | None = None  # (lat, lon, alt); None: the vehicle's home
     position_source: str = "global"
     rates: Rates = field(default_factory=Rates)
@@ -264,6 +285,58 @@ def _world(r: _R, v: Any) -> Scenario:
     return replace(sc, sensing=Sensing(r.number(s["range_m"], "world.sensing.range_m", positive=True)))
 
 
+WORLD_SOURCES = {"files", "fence", "fence_refresh_s"}  # the keys besides _world's (scenario, ...)
+
+
+def _world_sources(r: _R, v: Any) -> WorldConfig:
+    """The world section: `_world`'s scenario keys, and world files and the autopilot's fence."""
+    if not isinstance(v, Mapping) or not set(v) & WORLD_SOURCES:
+        return WorldConfig(scenario=_world(r, v))
+    rest = {k: x for k, x in v.items() if k not in WORLD_SOURCES}
+    sc = _world(r, rest) if rest else None
+    raw = v.get("files", [])
+    if not isinstance(raw, list):
+        raise r.fail("world.files", f"must be a list of {{path, origin: [lat, lon]}}, got {raw!r}")
+    files = []
+    for i, entry in enumerate(raw):
+        key = f"world.files[{i}]"
+        e = r.mapping(entry, key, {"path", "origin"})
+        if "path" not in e:
+            raise r.fail(f"{key}.path", "is required (a .geojson, .json or .plan file)")
+        path = _path(r, e["path"], f"{key}.path")
+        if not is_world_file(path):
+            raise r.fail(f"{key}.path", f"must be a GeoJSON (.geojson, .json) or QGroundControl .plan file: {path}")
+        origin = None
+        if "origin" in e:
+            o = e["origin"]
+            if not isinstance(o, list) or len(o) != 2:
+                raise r.fail(f"{key}.origin", f"must be [latitude, longitude], got {o!r}")
+            lat, lon = r.number(o[0], f"{key}.origin[0]"), r.number(o[1], f"{key}.origin[1]")
+            if not (-90 <= lat <= 90 and -180 <= lon <= 180):
+                raise r.fail(f"{key}.origin", f"[{lat:g}, {lon:g}] is out of range")
+            origin = GeoOrigin(lat, lon)
+        files.append((key, read_world_file(path), origin))
+    fence = r.boolean(v["fence"], "world.fence") if "fence" in v else False
+    refresh = r.number(v.get("fence_refresh_s", 30.0), "world.fence_refresh_s", positive=True)
+    if sc is None and not files and not fence:
+        raise r.fail("world", "names no obstacles: give scenario, files or fence: true")
+    return WorldConfig(sc, tuple(files), (), fence, refresh)
+
+
+def _world_obstacles(r: _R, cfg: Config) -> Config:
+    """The world files' obstacles, each around its origin (default: the configuration's)."""
+    w = cfg.world
+    obstacles: list[Obstacle] = []
+    for key, geo, origin in w.files:
+        if origin is None:
+            if cfg.origin is None:
+                raise r.fail(f"{key}.origin", "is required when origin is home (the zones need a fixed frame)")
+            origin = GeoOrigin(*cfg.origin[:2])
+        obstacles.extend(geo.obstacles(origin))
+    scenario = w.scenario if cfg.scenario is None else cfg.scenario
+    return _replace(cfg, world=_replace(w, obstacles=tuple(obstacles)), scenario=scenario)
+
+
 def _target(r: _R, v: Any) -> tuple[float, float]:
     if not isinstance(v, (list, tuple)) or len(v) != 2:
         raise r.fail("target", f"must be [x_east_m, y_north_m], got {v!r}")
@@ -294,7 +367,7 @@ SECTIONS: dict[str, tuple[str, Callable[[_R, Any], Any]]] = {
     "vehicle": ("vehicle", _vehicle),
     "mission": ("mission", lambda r, v: r.choice(v, "mission", ("point_and_go", "autopilot"))),
     "target": ("target", _target),
-    "world": ("scenario", _world),
+    "world": ("world", _world_sources),
     "origin": ("origin", _origin),
     "position_source": ("position_source", lambda r, v: r.choice(v, "position_source", ("global", "local"))),
     "rates": (
@@ -385,6 +458,7 @@ def parse_config(doc: Any, source: str = "<config>", base: Path | None = None) -
 
 def _check(r: _R, cfg: Config) -> Config:
     """Cross-field rules."""
+    cfg = _world_obstacles(r, cfg)
     if cfg.vehicle is None and cfg.scenario is None:
         raise r.fail("vehicle", "is required (or give world.scenario and write vehicle: from_scenario)")
     if cfg.mission == "point_and_go" and cfg.target is None:

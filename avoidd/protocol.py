@@ -150,7 +150,34 @@ class CommandAck:
     result: int
 
 
-Event = Heartbeat | Position | Attitude | Home | ParamValue | CommandAck
+@dataclass(frozen=True, slots=True)
+class MissionCount:
+    """MISSION_COUNT: how many items the autopilot holds of `mission_type` (MAV_MISSION_TYPE_FENCE = 1)."""
+
+    count: int
+    mission_type: int
+
+
+@dataclass(frozen=True, slots=True)
+class MissionItem:
+    """MISSION_ITEM_INT (or the legacy MISSION_ITEM, its point scaled to 1e-7 degrees): one item as sent."""
+
+    seq: int
+    command: int
+    frame: int
+    param1: float
+    x: int  # latitude, 1e-7 degrees
+    y: int  # longitude, 1e-7 degrees
+    mission_type: int
+
+
+@dataclass(frozen=True, slots=True)
+class MissionAck:
+    result: int  # MAV_MISSION_RESULT
+    mission_type: int
+
+
+Event = Heartbeat | Position | Attitude | Home | ParamValue | CommandAck | MissionCount | MissionItem | MissionAck
 
 
 @dataclass
@@ -287,6 +314,16 @@ class Connection:
             return ParamValue(name.rstrip("\x00"), float(m.param_value))
         if t == "COMMAND_ACK":
             return CommandAck(m.command, m.result)
+        if t == "MISSION_COUNT":
+            return MissionCount(m.count, m.mission_type)
+        if t in ("MISSION_ITEM_INT", "MISSION_ITEM"):
+            if not _finite(m.param1, float(m.x), float(m.y)):
+                return self._invalid()
+            scale = 1 if t == "MISSION_ITEM_INT" else 10_000_000
+            x, y = round(m.x * scale), round(m.y * scale)
+            return MissionItem(m.seq, m.command, m.frame, float(m.param1), x, y, m.mission_type)
+        if t == "MISSION_ACK":
+            return MissionAck(m.type, m.mission_type)
         self.stats.ignored += 1
         return None
 
@@ -381,6 +418,24 @@ class Connection:
         """PARAM_REQUEST_READ by name."""
         return self._pack(
             self._mav.param_request_read_encode(self.autopilot_sysid, self.autopilot_compid, name.encode("ascii"), -1)
+        )
+
+    def mission_request_list_bytes(self, mission_type: int) -> bytes:
+        """MISSION_REQUEST_LIST: start a download of `mission_type` (MAV_MISSION_TYPE_FENCE = 1)."""
+        return self._pack(
+            self._mav.mission_request_list_encode(self.autopilot_sysid, self.autopilot_compid, mission_type)
+        )
+
+    def mission_request_int_bytes(self, seq: int, mission_type: int) -> bytes:
+        """MISSION_REQUEST_INT: ask for item `seq`."""
+        return self._pack(
+            self._mav.mission_request_int_encode(self.autopilot_sysid, self.autopilot_compid, seq, mission_type)
+        )
+
+    def mission_ack_bytes(self, result: int, mission_type: int) -> bytes:
+        """MISSION_ACK: end a download (MAV_MISSION_ACCEPTED = 0, or why it failed)."""
+        return self._pack(
+            self._mav.mission_ack_encode(self.autopilot_sysid, self.autopilot_compid, result, mission_type)
         )
 
     def _command_long(self, command: int, *params: float) -> bytes:

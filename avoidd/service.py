@@ -30,10 +30,23 @@ from avoidd.config import Config
 from avoidd.conformance import TURN_LIMIT_PARAMS
 from avoidd.control import Command, Controller, Sample, Telemetry, TickReport
 from avoidd.errors import AvoiddError
+from avoidd.fence import FenceWatch, world_with
 from avoidd.frames import GeoOrigin
 from avoidd.mapping import ShadowMapping
 from avoidd.notify import Notifier, watchdog_interval_s
-from avoidd.protocol import Attitude, CommandAck, Connection, Heartbeat, Home, ParamValue, Position, VehicleType
+from avoidd.protocol import (
+    Attitude,
+    CommandAck,
+    Connection,
+    Heartbeat,
+    Home,
+    MissionAck,
+    MissionCount,
+    MissionItem,
+    ParamValue,
+    Position,
+    VehicleType,
+)
 from avoidd.recording import Recorder, open_recorder
 from avoidd.transport import Transport, open_transport
 from avoidd.vehicle import VehicleState
@@ -113,6 +126,9 @@ class Service:
         self.params: dict[str, float] = {}
         self.controller: Controller | None = None
         self.world = cfg.scenario.world() if cfg.scenario is not None else KnownWorld(())
+        self.world = world_with(cfg, self.world, cfg.world.obstacles)  # + the configured world files
+        self.fence = FenceWatch(self, self.world.obstacles, cfg.world.fence_refresh_s) if cfg.world.fence else None
+        self.recorder: Recorder | None = None
         self.recorder: Recorder | None = None
         # A shadow-mapped world (chapter 6): the supervisor flies what `mapping` knows, updated off the tick.
         sensing = cfg.scenario.sensing if cfg.scenario is not None else None
@@ -171,6 +187,8 @@ class Service:
                 tg.create_task(self._tick(), name="tick")
                 tg.create_task(self._send(), name="send")
                 tg.create_task(self._heartbeat(), name="heartbeat")
+                if self.fence is not None:
+                    tg.create_task(self.fence.run(), name="fence")
                 if self.mapping is not None:
                     tg.create_task(self._sense(self.mapping), name="mapping")
         finally:
@@ -230,6 +248,9 @@ class Service:
                 self.params[ev.name] = ev.value
                 log.info("parameter %s = %g", ev.name, ev.value)
                 self._apply_params()
+        elif isinstance(ev, (MissionCount, MissionItem, MissionAck)):
+            if self.fence is not None:
+                self.fence.on_event(ev, now)
         elif isinstance(ev, CommandAck) and ev.result != 0:
             key = (ev.command, ev.result)
             self.refusals[key] = self.refusals.get(key, 0) + 1
@@ -259,6 +280,8 @@ class Service:
 
     async def _make_controller(self) -> Controller:
         """The controller, once the turn-rate limit is known (from the configuration or the autopilot)."""
+        if self.fence is not None:
+            await self.fence.wait_first()  # never fly without the autopilot's fence
         v = self.cfg.vehicle_config()
         if v.max_turn_rate_rad_s is None:
             # A deadline on the service's clock (simulated seconds under --speedup), not asyncio's.
