@@ -63,6 +63,22 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
     return EXIT_FAILED if s["collisions"] or s["errors"] else EXIT_OK
 
 
+def _cmd_check_config(args: argparse.Namespace) -> int:
+    """`avoidd check-config FILE`: 0 and a summary if the daemon would start on it, 2 and one line if not."""
+    from avoidd.config import load_config
+
+    cfg = load_config(args.file)
+    world = cfg.world
+    sources = [f"scenario {cfg.scenario.name!r}" if cfg.scenario is not None else ""]
+    sources += [f"{len(world.files)} world file(s), {len(world.obstacles)} zone(s)" if world.files else ""]
+    sources += ["the autopilot's fence" if world.fence else ""]
+    print(
+        f"{args.file}: ok: {cfg.connection}, autopilot {cfg.autopilot.flavour.value}/{cfg.autopilot.type.value} "
+        f"sysid {cfg.autopilot.sysid}, mission {cfg.mission}, world: {', '.join(s for s in sources if s) or 'none'}"
+    )
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="avoidd", description="Collision-avoidance supervisor for fixed-speed vehicles (unicycle model).")
     sub = p.add_subparsers(dest="command", required=False, parser_class=_Parser)
@@ -87,6 +103,9 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--disarmed", action="store_true", help="tick while disarmed too (default: armed only)")
     rep.add_argument("--no-plot", action="store_true", help="skip plot.png")
     rep.set_defaults(func=_cmd_replay)
+    chk = sub.add_parser("check-config", help="validate the daemon configuration: exit 0 ok, 2 and one line")
+    chk.add_argument("file", help="the daemon's YAML configuration (as for avoidd run --config)")
+    chk.set_defaults(func=_cmd_check_config)
     cam = sub.add_parser("campaign", help="Monte Carlo: fly N random valid worlds, check each independently, report")
     cam.add_argument("--n", type=int, default=1000, help="number of worlds (default 1000)")
     cam.add_argument("--seed", type=int, default=0, help="first world's seed (default 0)")

@@ -13,6 +13,17 @@ autopilot: {flavour: ardupilot, type: copter, sysid: 1, compid: 1}
 # known (every obstacle known from the start), or {range_m: R} (sensed within R, updated in flight off
 # the control tick). The sensed obstacles are the scenario's: in the field a real sensor replaces them.
 world: {scenario: ../examples/fig7_02_convex_polygon.yaml, sensing: scenario}
+# No-fly zones from the tools you use, beside or instead of a scenario (paths relative to this file):
+# GeoJSON (Polygon, MultiPolygon, LineString as a wall, Point with radius_m) and QGroundControl .plan
+# geoFence polygons and circles; `inclusion` zones mean "stay inside". Each origin is the geodetic
+# point at the local frame's (0, 0); by default the `origin` below. With fence: true the autopilot's
+# own fence is downloaded over MAVLink before the daemon flies, and again every fence_refresh_s.
+#   world:
+#     files:
+#       - {path: /etc/avoidd/zones.geojson, origin: [47.397742, 8.545594]}
+#       - {path: /etc/avoidd/field.plan}
+#     fence: true
+#     fence_refresh_s: 30
 
 # U, omega_max, T_d and epsilon: from_scenario, or given here, for example
 #   vehicle: {speed_m_s: 10.0, max_turn_rate_rad_s: from_autopilot, delay_s: 0.1, tolerance_m: auto}
@@ -50,3 +61,7 @@ conformance:
   close_rate_loop: true
 
 logging: {level: info}
+
+# Every session, both directions, as a standard .tlog (replay it: avoidd replay FILE.tlog --world ...).
+# dir: default $STATE_DIRECTORY (systemd's StateDirectory=avoidd), else /var/lib/avoidd if it exists.
+recording: {enabled: true}
