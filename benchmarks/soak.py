@@ -1,13 +1,12 @@
 """Soak: the daemon and the emulator over loopback UDP for an hour of simulated flight at the full rate.
 
-    /work/venv/bin/python benchmarks/soak.py                  # 60 simulated minutes at x20 (3 min of wall time)
+    /work/venv/bin/python benchmarks/soak.py                  # 60 simulated minutes at x5 (12 min of wall time)
     /work/venv/bin/python benchmarks/soak.py --minutes 2      # a short try
 
 The vehicle (a 15 m/s multicopter by default) flies point-and-go towards a
 target an hour away along a row of obstacles, some on its line (so that it
-avoids every few hundred metres), with `avoidd --sim`'s wiring (sim_run):
-the emulator (sim_bridge.Emulator) and the daemon (avoidd.service.Service)
-share one ScaledClock, the daemon ticks at its configured 50 Hz, telemetry
+avoids every few hundred metres), in one process: the emulator (sim_bridge.Emulator) and the daemon
+(avoidd.service.Service) share one ScaledClock, the daemon ticks at its configured 50 Hz, telemetry
 comes at 50 Hz. Measured, and checked against the bounds printed with them:
 
 - memory: resident set size after a warm-up (the first tenth of the flight) and at the end; the
@@ -36,10 +35,11 @@ from pathlib import Path
 
 import yaml
 
+from avoidd.config import Config, parse_config
 from avoidd.control import TickReport
 from avoidd.scenario import load_scenario
 from avoidd.service import Service
-from avoidd.sim_run import _sim_config, setup_logging
+from avoidd.sim_run import setup_logging
 from avoidd.verify import swept_clearance
 from sim_bridge import Emulator, ScaledClock
 
@@ -82,6 +82,21 @@ def soak_scenario(minutes: float) -> dict:
     }
 
 
+def daemon_config(path: Path, port: int, origin: tuple[float, float, float]) -> Config:
+    """`avoidd --sim`'s daemon settings: ArduCopter on loopback, the scenario's world and vehicle, point and go."""
+    doc = {
+        "connection": f"udpout:127.0.0.1:{port}",
+        "autopilot": {"flavour": "ardupilot", "type": "copter", "sysid": 1, "compid": 1},
+        "world": {"scenario": str(path.resolve())},
+        "vehicle": "from_scenario",
+        "mission": "point_and_go",
+        "origin": {"lat_deg": origin[0], "lon_deg": origin[1], "alt_m": origin[2]},
+        "failsafe": {"telemetry_timeout_s": 0.5},
+        "rates": {"tick_hz": 50.0},
+    }
+    return parse_config(doc, f"soak {path}")
+
+
 class TickWatch:
     """Counts ticks and the periods missing between them, in the shared clock's time; no per-tick storage."""
 
@@ -122,7 +137,7 @@ async def soak(minutes: float, speedup: float, path: Path) -> dict[str, float]:
     async with emu.running("udpin:127.0.0.1:0"):
         _, port = await emu.wait_ready()
         o = emu.origin
-        cfg = _sim_config(sc, str(path), port, (o.lat_deg, o.lon_deg, o.alt_m), "ardupilot", "copter")
+        cfg = daemon_config(path, port, (o.lat_deg, o.lon_deg, o.alt_m))
         watch = TickWatch(clock, cfg.tick_s)
         svc = Service(cfg, clock=clock, on_tick=watch)
         wall0 = time.perf_counter()
@@ -184,7 +199,9 @@ class _Columns:
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--minutes", type=float, default=60.0, help="simulated flight time (default 60)")
-    p.add_argument("--speedup", type=float, default=20.0, help="clock speedup for emulator and daemon (default 20)")
+    # x5 is what one process holds here: a 50 Hz period is 4 ms of wall time; at x10 (2 ms) asyncio
+    # on this 2-core machine misses every other tick, which is the benchmark's limit, not the daemon's.
+    p.add_argument("--speedup", type=float, default=5.0, help="clock speedup for emulator and daemon (default 5)")
     a = p.parse_args(argv)
     setup_logging("warning")
     with tempfile.TemporaryDirectory() as d:
@@ -198,7 +215,8 @@ def main(argv: list[str] | None = None) -> int:
           f"daemon at 50 Hz, telemetry at 50 Hz, over loopback UDP")
     print(f"  ticks {r['ticks']} of {r['expected_ticks']:.0f} expected; missed {r['missed_ticks']} = "
           f"{100 * r['missed_share']:.3f}% (bound {100 * MISSED_TICK_BOUND:g}%) {'ok' if ok_ticks else 'EXCEEDED'}; "
-          f"longest gap {r['longest_tick_gap_ms']:.0f} ms; daemon overruns {r['daemon_overruns']}")
+          f"longest gap {r['longest_tick_gap_ms']:.0f} ms; daemon overruns {r['daemon_overruns']}; "
+          f"rate achieved {50.0 * r['ticks'] / max(r['expected_ticks'], 1.0):.1f} Hz")
     print(f"  RSS {r['rss_after_warmup_mb']:.1f} MB after warm-up -> {r['rss_end_mb']:.1f} MB at the end "
           f"(peak {r['rss_peak_mb']:.1f}); trajectory record {r['trajectory_rows']} rows ~ "
           f"{r['trajectory_record_mb']:.1f} MB; growth beyond it {r['growth_beyond_record_mb']:.1f} MB "
