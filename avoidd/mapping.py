@@ -60,10 +60,12 @@ from shapely.geometry.base import BaseGeometry
 from avoidd.geometry.measurement import EdgeSet, FloatArray, ring_contains, rings_contain, signed_area
 from avoidd.geometry.obstacles import WALL_EXTENT_M, Circle, Obstacle, Polygon, Spline, Wall
 from avoidd.geometry.shadows import edge_shadow, extrusion_distance
+from avoidd.geometry.visibility import Fan, visibility_fan
 from avoidd.vehicle import VehicleState
 from avoidd.world import KnownWorld
 
 RANGE_POLYGON_SIDES = 64
+VIEW_MIN_RAYS = RANGE_POLYGON_SIDES  # uniform rays of the fan besides the vertices': B's directions
 SPLINE_QUAD_SEGS = 4
 MIN_CARVE_SHARE = 0.01  # an update that adds vertices must remove at least this share of the area
 
@@ -181,6 +183,11 @@ class SensorModel:
     rings: tuple[FloatArray | None, ...] = field(init=False, repr=False, compare=False)
     diameter_m: float = field(init=False)
     extrusion_m: float = field(init=False)
+    edges: FloatArray = field(init=False, repr=False, compare=False)  # (ax, ay, bx, by) of every sensed edge
+    edge_bounds: FloatArray = field(init=False, repr=False, compare=False)
+    edge_owner: np.ndarray = field(init=False, repr=False, compare=False)
+    walls: tuple[int, ...] = field(init=False, repr=False, compare=False)
+    is_wall: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         shapes = tuple(sensed_shape(o) for o in self.obstacles)
@@ -192,6 +199,19 @@ class SensorModel:
         delta = max((extrusion_distance([r]) for r in rings), default=0.0)
         object.__setattr__(self, "diameter_m", delta)
         object.__setattr__(self, "extrusion_m", 2.0 * (self.range_m + extrusion_distance(rings)) + 1.0)
+        edges, owner = [np.zeros((0, 4))], [np.zeros(0, dtype=np.int64)]
+        for i, ring in enumerate(self.rings):
+            if ring is not None:
+                edges.append(np.hstack([ring, np.roll(ring, -1, axis=0)]))
+                owner.append(np.full(len(ring), i, dtype=np.int64))
+        e = np.vstack(edges)
+        object.__setattr__(self, "edges", e)
+        object.__setattr__(self, "edge_bounds", np.column_stack([
+            np.minimum(e[:, 0], e[:, 2]), np.minimum(e[:, 1], e[:, 3]),
+            np.maximum(e[:, 0], e[:, 2]), np.maximum(e[:, 1], e[:, 3])]))
+        object.__setattr__(self, "edge_owner", np.concatenate(owner))
+        object.__setattr__(self, "walls", tuple(i for i, o in enumerate(self.obstacles) if isinstance(o, Wall)))
+        object.__setattr__(self, "is_wall", np.array([isinstance(o, Wall) for o in self.obstacles] + [False]))
 
     def range_polygon(self, x: float, y: float) -> ShapelyPolygon:
         """B: the regular polygon inscribed in the range circle (inside range everywhere)."""
@@ -199,8 +219,10 @@ class SensorModel:
         return shapely.polygons(np.column_stack([x + self.range_m * np.cos(t), y + self.range_m * np.sin(t)]))
 
 
-def observe(model: SensorModel, prev: MapState, x: float, y: float) -> MapState:
-    """One knowledge update from position (x, y): eq. 6.1 with the observation described in the module."""
+def _reference_view(
+    model: SensorModel, x: float, y: float
+) -> tuple[list[int], dict[int, BaseGeometry], BaseGeometry]:
+    """The observation by shapely overlays: obstacles in range, the boxes of the seen ones, F = B minus the shadows."""
     obs = model.obstacles
     rng_poly = model.range_polygon(x, y)
     r = model.range_m
@@ -234,25 +256,181 @@ def observe(model: SensorModel, prev: MapState, x: float, y: float) -> MapState:
             sh = edge_shadow(ring, x, y, model.extrusion_m)
         shade = sh if shade is None else shade.union(sh)
     free = rng_poly if shade is None else rng_poly.difference(shade)
+    return near, boxes, free
+
+
+def free_space_reference(model: SensorModel, x: float, y: float) -> BaseGeometry:
+    """F = B minus the union of the shadows, by shapely overlays (the reference the fast fan is tested against)."""
+    return _reference_view(model, x, y)[2]
+
+
+def _carve(k: BaseGeometry, free: BaseGeometry) -> BaseGeometry:
+    """k minus the seen free space, kept only when it removes a real share of the area (or adds few vertices).
+
+    Carving by every range polygon would otherwise pile up scallops beyond
+    range. Skipping one is sound: k contains k minus F, which contains the obstacle.
+    """
+    k2 = k.difference(free)
+    removed = k.area - k2.area
+    grow = shapely.get_num_coordinates(k2) - shapely.get_num_coordinates(k)
+    if k2.is_empty or removed > MIN_CARVE_SHARE * k.area or (removed > 0.0 and grow <= 8):
+        return k2
+    return k
+
+
+def _known_walls(model: SensorModel, known: list[BaseGeometry | None], near: list[int] | set[int]) -> None:
+    for i, o in enumerate(model.obstacles):
+        if isinstance(o, Wall) and known[i] is None and i in near:
+            known[i] = o.shape(WALL_EXTENT_M)
+
+
+def observe_reference(model: SensorModel, prev: MapState, x: float, y: float) -> MapState:
+    """One knowledge update (eq. 6.1) with F and the boxes by shapely overlays: the baseline of `observe`."""
+    near, boxes, free = _reference_view(model, x, y)
     known = list(prev.known)
+    _known_walls(model, known, near)
     for i, k in enumerate(known):
-        if isinstance(obs[i], Wall):
-            if k is None and i in near:
-                known[i] = obs[i].shape(WALL_EXTENT_M)
+        if isinstance(model.obstacles[i], Wall):
             continue
         if i in boxes:
             k = boxes[i] if k is None else k.intersection(boxes[i])
         if k is None:
             continue
         if shapely.intersects(k, free):
-            k2 = k.difference(free)
-            # Keep an update only when it removes a real share of the area (or adds few
-            # vertices): carving by every range polygon would otherwise pile up scallops
-            # beyond range. Skipping one is sound: k contains k2, which contains the obstacle.
-            removed = k.area - k2.area
-            grow = shapely.get_num_coordinates(k2) - shapely.get_num_coordinates(k)
-            if k2.is_empty or removed > MIN_CARVE_SHARE * k.area or (removed > 0.0 and grow <= 8):
-                k = k2
+            k = _carve(k, free)
+        known[i] = k
+    return MapState(tuple(known), prev.updates + 1)
+
+
+@dataclass(frozen=True)
+class FastView:
+    """One observation by the visibility fan (`avoidd.geometry.visibility`): seen free space and seen boxes."""
+
+    fan: Fan
+    near: frozenset[int]
+    boxes: dict[int, tuple[float, float, float, float]]  # box(V, Delta) of each seen obstacle, as bounds
+
+    def free(self) -> ShapelyPolygon:
+        """The whole seen-free fan F' (contained in the reference F)."""
+        return shapely.polygons(self.fan.ring(0, len(self.fan.rho_lo) - 1))
+
+    def free_over(self, b: tuple[float, float, float, float]) -> ShapelyPolygon | None:
+        """The part of F' over the wedges that box b meets (F' meets b only there); None if it cannot reach b."""
+        fan = self.fan
+        x, y = fan.x, fan.y
+        gap = math.hypot(max(b[0] - x, 0.0, x - b[2]), max(b[1] - y, 0.0, y - b[3]))
+        if gap == 0.0:
+            return self.free()
+        if gap >= max(float(fan.rho_lo.max()), float(fan.rho_hi.max())):
+            return None
+        tc = math.atan2(0.5 * (b[1] + b[3]) - y, 0.5 * (b[0] + b[2]) - x)
+        rel = [(math.atan2(py - y, px - x) - tc + math.pi) % (2.0 * math.pi) - math.pi
+               for px in (b[0], b[2]) for py in (b[1], b[3])]
+        k0, k1 = fan.wedges_over(tc + min(rel), max(rel) - min(rel))
+        m = len(fan.rho_lo)
+        ks = np.arange(k0, k1 + 1) % m
+        if max(float(fan.rho_lo[ks].max()), float(fan.rho_hi[ks].max())) <= gap:
+            return None
+        return shapely.polygons(fan.ring(k0, k1))
+
+
+def fast_view(model: SensorModel, x: float, y: float) -> FastView | None:
+    """The observation from (x, y) by the visibility fan; None when x is in or on a sensed shape (then the reference).
+
+    An obstacle is seen when a ray's first exact hit inside the disk inscribed
+    in B is on one of its edges; its hit points V are seen points of it, so
+    box(V, Delta) contains it (module docstring), grown by 1e-6 m for rounding.
+    Walls enter as their line, clipped to 2 R either side of x's foot on it.
+    """
+    obs = model.obstacles
+    r = model.range_m
+    cap = r * math.cos(math.pi / RANGE_POLYGON_SIDES)  # the disk inscribed in B
+    near = frozenset(i for i in model.walls if obs[i].distance(x, y) <= r)
+    eb = model.edge_bounds
+    gap = np.hypot(np.maximum(np.maximum(eb[:, 0] - x, x - eb[:, 2]), 0.0),
+                   np.maximum(np.maximum(eb[:, 1] - y, y - eb[:, 3]), 0.0))
+    sel = np.flatnonzero(gap < cap)
+    ax, ay, bx, by = (model.edges[sel, c] for c in range(4))
+    owner = model.edge_owner[sel]
+    cand = np.unique(owner)
+    if len(cand) and shapely.intersects_xy(np.array([model.shapes[i] for i in cand], dtype=object), x, y).any():
+        return None
+    wall_e = []
+    for i in near:
+        w = obs[i]
+        assert isinstance(w, Wall)
+        if w.depth(x, y) >= -1e-9:
+            return None
+        _, qx, qy = w.nearest(x, y)
+        tx, ty = -w.normal[1] * 2.0 * r, w.normal[0] * 2.0 * r
+        wall_e.append((qx - tx, qy - ty, qx + tx, qy + ty, i))
+    if wall_e:
+        we = np.array(wall_e)
+        ax, ay, bx, by = (np.r_[v, we[:, c]] for c, v in enumerate((ax, ay, bx, by)))
+        owner = np.r_[owner, we[:, 4].astype(owner.dtype)]
+    fan = visibility_fan(ax, ay, bx, by, x, y, cap, VIEW_MIN_RAYS)
+    if min(float(fan.rho_lo.min()), float(fan.rho_hi.min())) <= 0.0:
+        return None
+    th = fan.theta[:-1]
+    hit = np.flatnonzero(fan.hit_d < cap)
+    hit = hit[~model.is_wall[owner[fan.hit_edge[hit]]]]
+    boxes: dict[int, tuple[float, float, float, float]] = {}
+    if len(hit):
+        who = owner[fan.hit_edge[hit]]
+        px = x + fan.hit_d[hit] * np.cos(th[hit])
+        py = y + fan.hit_d[hit] * np.sin(th[hit])
+        ids, inv = np.unique(who, return_inverse=True)
+        lo_x, lo_y = np.full(len(ids), np.inf), np.full(len(ids), np.inf)
+        hi_x, hi_y = np.full(len(ids), -np.inf), np.full(len(ids), -np.inf)
+        np.minimum.at(lo_x, inv, px)
+        np.minimum.at(lo_y, inv, py)
+        np.maximum.at(hi_x, inv, px)
+        np.maximum.at(hi_y, inv, py)
+        g = model.diameter_m + 1e-6
+        for i, a, b, c, d in zip(ids.tolist(), (hi_x - g).tolist(), (hi_y - g).tolist(),
+                                 (lo_x + g).tolist(), (lo_y + g).tolist(), strict=True):
+            boxes[i] = (a, b, c, d)
+    return FastView(fan, near, boxes)
+
+
+def free_space(model: SensorModel, x: float, y: float) -> BaseGeometry | None:
+    """The seen-free fan F' of `fast_view` (None where the reference is used instead)."""
+    v = fast_view(model, x, y)
+    return None if v is None else v.free()
+
+
+def _within(inner: tuple[float, float, float, float], outer: tuple[float, float, float, float]) -> bool:
+    return outer[0] <= inner[0] and outer[1] <= inner[1] and inner[2] <= outer[2] and inner[3] <= outer[3]
+
+
+def observe(model: SensorModel, prev: MapState, x: float, y: float) -> MapState:
+    """One knowledge update from position (x, y): eq. 6.1 with F' the seen-free fan of `fast_view`.
+
+    Each approximation is carved only by the part of F' over the sectors its
+    box meets (the rest of F' cannot meet it) and intersected with a new box
+    only when it is not already inside it. Falls back to `observe_reference`
+    when x is in or on a sensed shape.
+    """
+    v = fast_view(model, x, y)
+    if v is None:
+        return observe_reference(model, prev, x, y)
+    known = list(prev.known)
+    _known_walls(model, known, v.near)
+    for i, k in enumerate(known):
+        if isinstance(model.obstacles[i], Wall):
+            continue
+        bx = v.boxes.get(i)
+        if bx is not None:
+            if k is None:
+                k = shapely_box(*bx)
+            elif not _within(k.bounds, bx):
+                k = k.intersection(shapely_box(*bx))
+        if k is None:
+            continue
+        if not k.is_empty:
+            f = v.free_over(k.bounds)
+            if f is not None and shapely.intersects(k, f):
+                k = _carve(k, f)
         known[i] = k
     return MapState(tuple(known), prev.updates + 1)
 

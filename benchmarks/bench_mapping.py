@@ -1,5 +1,7 @@
 """Knowledge-update latency (observe, eq. 6.1) with 1, 5 and 20 obstacles of ~100 vertices in range; prints p50/p99.
 
+`observe` (the visibility fan) beside `observe_reference` (shapely overlays, the
+previous method) on the same flights in the same process, and their ratio.
 Not a test. Goal: p99 <= 5 ms at 20 obstacles (a 100 Hz loop). Run:
     /work/venv/bin/python benchmarks/bench_mapping.py
 """
@@ -8,11 +10,12 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 
 import numpy as np
 
 from avoidd.geometry.obstacles import Polygon
-from avoidd.mapping import MapState, SensorModel, observe
+from avoidd.mapping import MapState, SensorModel, observe, observe_reference
 
 
 def star(cx: float, cy: float, r: float, n: int, rng: np.random.Generator) -> Polygon:
@@ -24,7 +27,7 @@ def star(cx: float, cy: float, r: float, n: int, rng: np.random.Generator) -> Po
     return Polygon(tuple(pts))
 
 
-def run(count: int, updates: int = 150) -> tuple[float, float]:
+def run(count: int, updates: int = 150, update: Callable[..., MapState] = observe) -> tuple[float, float]:
     rng = np.random.default_rng(count)
     obs = []
     while len(obs) < count:
@@ -40,7 +43,7 @@ def run(count: int, updates: int = 150) -> tuple[float, float]:
         if any(o.contains(x, y) for o in obs):
             continue
         t = time.perf_counter()
-        state = observe(model, state, x, y)
+        state = update(model, state, x, y)
         lat.append(time.perf_counter() - t)
     arr = np.array(lat) * 1e3
     return float(np.percentile(arr, 50)), float(np.percentile(arr, 99))
@@ -49,4 +52,6 @@ def run(count: int, updates: int = 150) -> tuple[float, float]:
 if __name__ == "__main__":
     for n in (1, 5, 20):
         p50, p99 = run(n)
-        print(f"{n:2d} obstacles x 100 vertices in range: p50 {p50:6.2f} ms  p99 {p99:6.2f} ms")
+        b50, b99 = run(n, update=observe_reference)
+        print(f"{n:2d} obstacles x 100 vertices in range: p50 {p50:6.2f} ms  p99 {p99:6.2f} ms"
+              f"  (reference p50 {b50:6.2f} ms p99 {b99:6.2f} ms; ratio p50 {b50 / p50:4.1f}x p99 {b99 / p99:4.1f}x)")

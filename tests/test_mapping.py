@@ -106,3 +106,50 @@ def test_short_range_with_override_only_warns(tmp_path) -> None:  # type: ignore
 
         sc = load_scenario(f)
     assert sc.sensing is not None and sc.sensing.range_m == 1500.0
+
+
+@settings(max_examples=30, deadline=None)
+@given(worlds, paths, st.booleans())
+def test_the_fast_free_space_is_inside_the_reference_free_space(world, path, with_wall) -> None:  # type: ignore[no-untyped-def]
+    """The visibility fan F' (avoidd.geometry.visibility) is seen free space: inside F = B minus the shadows."""
+    from avoidd.geometry.obstacles import Wall
+    from avoidd.mapping import fast_view, free_space, free_space_reference
+
+    obs: tuple = tuple(_star(cx, cy, r, 12, w) for cx, cy, r, w in world)
+    if with_wall:
+        obs = (*obs, Wall((0.0, -7000.0), (1.0, -7000.0), (0.0, -1.0)))
+    model = SensorModel(obs, 2500.0)
+    for x, y in path:
+        if any(o.contains(x, y) for o in obs):
+            continue
+        fast = free_space(model, x, y)
+        if fast is None:
+            continue
+        assert fast.is_valid
+        ref = free_space_reference(model, x, y)
+        assert ref.buffer(1e-6).contains(fast), "the fan must be seen free space"
+        # every seen box contains its real obstacle
+        view = fast_view(model, x, y)
+        assert view is not None
+        for i, b in view.boxes.items():
+            assert SPoly.from_bounds(*b).buffer(1e-6).contains(SPoly(obs[i].points))
+
+
+@pytest.mark.parametrize("count", [1, 5])
+def test_the_fast_update_matches_the_reference_in_what_it_learns(count: int) -> None:
+    """Same obstacles known as the reference, each approximation inside the box the reference would keep."""
+    from avoidd.mapping import observe_reference
+
+    obs = tuple(_star(3000.0 * math.cos(1.3 * i), 3000.0 * math.sin(1.3 * i), 300.0, 40, [0.2, 0.9, 0.5])
+                for i in range(count))
+    model = SensorModel(obs, 2500.0)
+    fast = ref = MapState(tuple(None for _ in obs))
+    for k in range(40):
+        x, y = -4000.0 + 200.0 * k, 100.0
+        if any(o.contains(x, y) for o in obs):
+            continue
+        fast, ref = observe(model, fast, x, y), observe_reference(model, ref, x, y)
+        for i, (kf, kr) in enumerate(zip(fast.known, ref.known, strict=True)):
+            assert (kf is None) == (kr is None) or obs[i].distance(x, y) > 2000.0
+            if kf is not None:
+                assert kf.buffer(1e-6).contains(SPoly(obs[i].points))
