@@ -355,6 +355,14 @@ def _logging(r: _R, v: Any) -> LoggingConfig:
     )
 
 
+def _mavsdk_url(r: _R, v: Any, key: str) -> str:
+    """MAVSDK's connection URL (its own form, not MAVProxy's): udpin://HOST:PORT, udpout://, tcpin://, tcpout://, serial://."""
+    schemes = ("udpin://", "udpout://", "tcpin://", "tcpout://", "serial://")
+    if not isinstance(v, str) or not v.startswith(schemes) or len(v) <= len(v.split("//")[0]) + 2:
+        raise r.fail(key, f"must be a MAVSDK URL such as udpin://0.0.0.0:14541, got {v!r}")
+    return v
+
+
 def _pos(r: _R) -> Callable[[Any, str], float]:
     return lambda x, k: r.number(x, k, positive=True)
 
@@ -384,7 +392,7 @@ SECTIONS: dict[str, tuple[str, Callable[[_R, Any], Any]]] = {
                 "profile": lambda x, k: r.choice(x, k, ("velocity_yaw_rate", "bank_angle", "heading")),
                 "frame": lambda x, k: r.choice(x, k, ("body_ned", "local_ned")),
                 "backend": lambda x, k: r.choice(x, k, ("pymavlink", "mavsdk")),
-                "mavsdk_address": lambda x, k: str(x),
+                "mavsdk_address": lambda x, k: _mavsdk_url(r, x, k),
                 "heading_lead_s": _pos(r),
             },
         ),
@@ -467,10 +475,8 @@ def _check(r: _R, cfg: Config) -> Config:
         cfg = _replace(cfg, target=cfg.scenario.target)
     if cfg.setpoint.backend == "mavsdk" and cfg.autopilot.flavour is not Autopilot.PX4:
         raise r.fail("setpoint.backend", "mavsdk drives PX4 offboard; use autopilot.flavour: px4 or backend: pymavlink")
-    if cfg.setpoint.backend == "mavsdk":
-        # Reserved: MAVSDK's offboard plugin needs its own link to the autopilot (mavsdk_server); until it is
-        # wired in, PX4 offboard goes through pymavlink with the same setpoint (body velocity + yaw rate).
-        raise r.fail("setpoint.backend", "mavsdk is not implemented yet; PX4 offboard works with backend: pymavlink")
+    if cfg.setpoint.backend == "mavsdk" and cfg.autopilot.type is VehicleType.PLANE:
+        raise r.fail("setpoint.backend", "mavsdk sends VelocityBodyYawspeed, which is not for planes; use pymavlink")
     plane = cfg.autopilot.type is VehicleType.PLANE
     if plane and cfg.setpoint.profile == "velocity_yaw_rate":
         # ArduPlane ignores velocity setpoints in GUIDED: a plane flies a bank angle (or a heading target).

@@ -237,11 +237,14 @@ class Controller:
             heading = state.heading_rad if state is not None else 0.0
             return Command(None, heading, set_mode), TickReport(self.phase, decision, state, age, event)
         self.refusing = False
-        if (
-            self.phase.commanding
-            and guided
-            or (self.phase is Phase.TAKING_OVER and self.cfg.autopilot.flavour.value == "px4")
-        ):
+        px4 = self.cfg.autopilot.flavour.value == "px4"
+        asking = (
+            self.phase is Phase.READY
+            and not guided
+            and not self.pilot_override
+            and now_s - self.phase_since_s <= fs.takeover_timeout_s
+        )  # point_and_go asking for OFFBOARD at the start
+        if self.phase.commanding and guided or (px4 and (self.phase is Phase.TAKING_OVER or asking)):
             # PX4 only enters OFFBOARD while setpoints already stream, so it gets them while taking over
             # (it does not act on them before it is in OFFBOARD).
             cmd_rate = self._command(decision, now_s)

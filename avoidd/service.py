@@ -33,6 +33,7 @@ from avoidd.errors import AvoiddError
 from avoidd.fence import FenceWatch, world_with
 from avoidd.frames import GeoOrigin
 from avoidd.mapping import ShadowMapping
+from avoidd.mavsdk_backend import MavsdkSetpoints
 from avoidd.notify import Notifier, watchdog_interval_s
 from avoidd.protocol import (
     Attitude,
@@ -136,6 +137,9 @@ class Service:
             ShadowMapping(self.world.obstacles, sensing.range_m, cell_m=self.world.cell_m) if sensing else None
         )
         self._world_slot: KnownWorld | None = None  # the latest known world, not yet given to the controller
+        # setpoint.backend mavsdk: the setpoints go through MAVSDK on a second link (avoidd.mavsdk_backend).
+        mavsdk = cfg.setpoint.backend == "mavsdk"
+        self.backend = MavsdkSetpoints(cfg.setpoint.mavsdk_address, on_sent=self._sent) if mavsdk else None
         self.last_report: TickReport | None = None
         self.position_to_send = Latency()
         self.tick_to_send = Latency()
@@ -191,6 +195,8 @@ class Service:
                     tg.create_task(self.fence.run(), name="fence")
                 if self.mapping is not None:
                     tg.create_task(self._sense(self.mapping), name="mapping")
+                if self.backend is not None:
+                    tg.create_task(self.backend.run(), name="mavsdk")
         finally:
             self._leave_safe()
             if self.recorder is not None:
@@ -282,6 +288,8 @@ class Service:
         """The controller, once the turn-rate limit is known (from the configuration or the autopilot)."""
         if self.fence is not None:
             await self.fence.wait_first()  # never fly without the autopilot's fence
+        if self.backend is not None:  # never engage before the setpoint link is up
+            await self.backend.connected.wait()
         v = self.cfg.vehicle_config()
         if v.max_turn_rate_rad_s is None:
             # A deadline on the service's clock (simulated seconds under --speedup), not asyncio's.
@@ -378,8 +386,11 @@ class Service:
                 self._queue(self.conn.set_mode_bytes(self.cfg.autopilot.flavour, cmd.set_mode))
             if cmd.turn_rate_rad_s is not None:
                 pos = self.telemetry.position
-                self._setpoint = (self._encode(cmd), now, pos.rx_s if pos is not None else now)
-                self._send_wake.set()
+                if self.backend is not None:
+                    self.backend.put(c.limits.speed_m_s, cmd.turn_rate_rad_s, now, pos.rx_s if pos else now)
+                else:
+                    self._setpoint = (self._encode(cmd), now, pos.rx_s if pos is not None else now)
+                    self._send_wake.set()
             if self.on_tick is not None:
                 self.on_tick(report)
             self._notify(now, report)
@@ -472,10 +483,14 @@ class Service:
                 self._write(self._control.popleft())
             sp, self._setpoint = self._setpoint, None
             if sp is not None and self._write(sp[0]):
-                now = self.clock.now_s()
-                self.tick_to_send.add(now - sp[1])
-                self.position_to_send.add(now - sp[2])
-                self._watch_latency(now)
+                self._sent(sp[1], sp[2])
+
+    def _sent(self, tick_s: float, rx_s: float) -> None:
+        """A setpoint went out: its latency from the tick and from the position it answers."""
+        now = self.clock.now_s()
+        self.tick_to_send.add(now - tick_s)
+        self.position_to_send.add(now - rx_s)
+        self._watch_latency(now)
 
     def _write(self, frame: bytes, record: bool = True) -> bool:
         assert self.transport is not None

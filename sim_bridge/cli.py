@@ -54,8 +54,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--origin", default=f"{d.lat_deg},{d.lon_deg},{d.alt_m}", help="LAT,LON[,ALT] of the (0, 0) point")
     p.add_argument(
         "--connect",
-        default="udpout:127.0.0.1:14550",
-        help="udpout:HOST:PORT, udpin:HOST:PORT, tcpin:HOST:PORT or tcp:HOST:PORT (default %(default)s)",
+        action="append",
+        help="udpout:HOST:PORT, udpin:HOST:PORT, tcpin:HOST:PORT or tcp:HOST:PORT (default udpout:127.0.0.1:14550); "
+        "give it twice to serve two links, e.g. a companion's and MAVSDK's",
     )
     p.add_argument("--rate-hz", type=float, default=50.0, help="position and attitude rate (default %(default)s)")
     p.add_argument("--speedup", type=float, default=1.0, help="run K times faster than real time")
@@ -95,7 +96,7 @@ def make_emulator(args: argparse.Namespace) -> tuple[Emulator, str]:
     """The Emulator and connection string the arguments describe (InputError if any is wrong)."""
     scenario = load_scenario(args.scenario)
     flavour = Flavour(Autopilot(args.autopilot), VehicleType(args.vehicle_type))
-    address = parse_address(args.connect)
+    addresses = [parse_address(a) for a in args.connect or ["udpout:127.0.0.1:14550"]]
     if args.delay_s is not None and not (args.delay_s >= 0.0 and args.delay_s < float("inf")):
         raise InputError("--delay-s", f"must be a non-negative number, got {args.delay_s!r}")
     emu = Emulator(
@@ -110,7 +111,7 @@ def make_emulator(args: argparse.Namespace) -> tuple[Emulator, str]:
         effects=Effects(args.tilt_coupling, args.accel_limit, args.roll_lag),
         delay_s=args.delay_s,
     )
-    return emu, str(address)
+    return emu, " ".join(str(a) for a in addresses)
 
 
 async def _serve(emu: Emulator, address: str, quiet: bool, trajectory_out: str | None = None) -> None:
@@ -122,7 +123,7 @@ async def _serve(emu: Emulator, address: str, quiet: bool, trajectory_out: str |
 
 
 async def _fly(emu: Emulator, address: str, quiet: bool) -> None:
-    task = await emu.start(address)
+    task = await emu.start(*address.split())
     # SIGTERM (what a parent such as `avoidd --sim` sends) stops the emulator as Ctrl-C does, through finally.
     asyncio.get_running_loop().add_signal_handler(signal.SIGTERM, task.cancel)
     host, port = await emu.wait_ready()

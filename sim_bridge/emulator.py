@@ -54,10 +54,10 @@ class Emulator:
         self.origin = origin
         self.clock: Clock = clock or ScaledClock()
         self.local_address: tuple[str, int] | None = None
-        self._endpoint: Endpoint | None = None
+        self._endpoints: list[Endpoint] = []
         self._t0_s: float | None = None
         self._ready = asyncio.Event()
-        self._datagram = True
+        self._datagram: list[bool] = []
 
     # -- what the daemon's --sim and the tests read ---------------------------------------------------
     @property
@@ -98,31 +98,39 @@ class Emulator:
         return self.local_address
 
     # -- running ----------------------------------------------------------------------------------------
-    async def serve(self, address: str | Address) -> None:
-        """Open `address` (a MAVProxy connection string) and fly until cancelled."""
-        addr = parse_address(address) if isinstance(address, str) else address
-        self._datagram = addr.scheme.startswith("udp")
-        endpoint = await open_endpoint(addr, self._on_receive)
-        self._endpoint = endpoint
-        self.local_address = endpoint.local_address
-        self._t0_s = self.clock.now_s()
-        self._ready.set()
+    async def serve(self, address: str | Address, *more: str | Address) -> None:
+        """Open `address` (a MAVProxy connection string), and any `more`, and fly until cancelled.
+
+        Each connection is a link of its own (a GCS and a companion, say): telemetry goes to all of
+        them, a reply to the one its request came on. `local_address` is the first one's.
+        """
+        addrs = [parse_address(a) if isinstance(a, str) else a for a in (address, *more)]
         try:
+            for i, addr in enumerate(addrs):
+                self._datagram.append(addr.scheme.startswith("udp"))
+                self._endpoints.append(
+                    await open_endpoint(addr, lambda data, source, i=i: self._on_receive(data, source, i))
+                )
+            self.local_address = self._endpoints[0].local_address
+            self._t0_s = self.clock.now_s()
+            self._ready.set()
             while True:
                 now = self.now_s()
                 self.vehicle.advance_to(now)
                 for buf in self.link.poll(now):
-                    endpoint.send(buf)
+                    for endpoint in self._endpoints:
+                        endpoint.send(buf)
                 await self.clock.sleep(self._tick_s())
         finally:
-            endpoint.close()
-            self._endpoint = None
+            for endpoint in self._endpoints:
+                endpoint.close()
+            self._endpoints, self._datagram = [], []
 
     run = serve
 
-    async def start(self, address: str | Address) -> asyncio.Task[None]:
-        """Serve `address` in a task, returned once the transport is open; raises what `serve` raised if it failed."""
-        task = asyncio.create_task(self.serve(address))
+    async def start(self, address: str | Address, *more: str | Address) -> asyncio.Task[None]:
+        """Serve `address` (and `more`) in a task, returned once open; raises what `serve` raised if it failed."""
+        task = asyncio.create_task(self.serve(address, *more))
         ready = asyncio.create_task(self._ready.wait())
         try:
             await asyncio.wait({task, ready}, return_when=asyncio.FIRST_COMPLETED)
@@ -133,9 +141,9 @@ class Emulator:
         return task
 
     @asynccontextmanager
-    async def running(self, address: str | Address) -> AsyncIterator[Emulator]:
+    async def running(self, address: str | Address, *more: str | Address) -> AsyncIterator[Emulator]:
         """``async with emu.running("udpout:127.0.0.1:14550"):`` serve in a task, stop it on exit."""
-        task = await self.start(address)
+        task = await self.start(address, *more)
         try:
             yield self
         finally:
@@ -151,10 +159,10 @@ class Emulator:
         active = [i for i in self.link.intervals_s.values() if i is not None]
         return min([MAX_TICK_S, *active])
 
-    def _on_receive(self, data: bytes, source: object) -> None:
+    def _on_receive(self, data: bytes, source: object, index: int = 0) -> None:
         now = self.now_s()
         self.vehicle.advance_to(now)
-        replies = self.link.receive(data, source, now, datagram=self._datagram)
-        if self._endpoint is not None:
+        replies = self.link.receive(data, (index, source), now, datagram=self._datagram[index])
+        if index < len(self._endpoints):
             for buf in replies:
-                self._endpoint.send(buf)
+                self._endpoints[index].send(buf)

@@ -45,7 +45,10 @@ rates: {tick_hz: 50, heartbeat_hz: 1}
 
 # copter/rover: velocity + yaw rate (SET_POSITION_TARGET_LOCAL_NED, type_mask 0x05C7);
 # plane: bank_angle (SET_ATTITUDE_TARGET) or heading (MAV_CMD_GUIDED_CHANGE_HEADING).
-setpoint: {profile: velocity_yaw_rate, frame: body_ned, backend: pymavlink}
+# backend: pymavlink (on the link above) or mavsdk (PX4 offboard VelocityBodyYawspeed through MAVSDK 4 on a
+# second link, mavsdk_address in MAVSDK's URL form; the autopilot must send to it too, e.g. a second
+# `sim-bridge --connect udpout:127.0.0.1:14541` or a PX4 MAVLink instance; not for planes).
+setpoint: {profile: velocity_yaw_rate, frame: body_ned, backend: pymavlink, mavsdk_address: "udpin://0.0.0.0:14541"}
 
 failsafe:
   telemetry_timeout_s: 0.5     # older telemetry: fly the last viable maneuver open loop (still in GUIDED)

@@ -104,7 +104,12 @@ def test_from_autopilot_turn_rate_is_accepted_and_unknown_until_read() -> None:
         (with_(setpoint={"profile": "bank_angle"}), "setpoint.profile", "for planes"),
         (with_(setpoint={"frame": "ecef"}), "setpoint.frame", "body_ned"),
         (with_(setpoint={"backend": "mavsdk"}), "setpoint.backend", "px4"),
-        (with_(setpoint={"backend": "mavsdk"}, autopilot={"flavour": "px4"}), "setpoint.backend", "not implemented"),
+        (
+            with_(setpoint={"backend": "mavsdk"}, autopilot={"flavour": "px4", "type": "plane"}),
+            "setpoint.backend",
+            "not for planes",
+        ),
+        (with_(setpoint={"mavsdk_address": "udpin:0.0.0.0:14541"}), "setpoint.mavsdk_address", "MAVSDK URL"),
         (with_(failsafe={"telemetry_timeout_s": -1}), "failsafe.telemetry_timeout_s", "positive"),
         (with_(failsafe={"heartbeat_s": 1}), "failsafe.heartbeat_s", "unknown key"),
         (with_(conformance={"on_departure": "ignore"}), "conformance.on_departure", "widen, refuse"),
