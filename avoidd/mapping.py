@@ -188,6 +188,8 @@ class SensorModel:
     edge_owner: np.ndarray = field(init=False, repr=False, compare=False)
     walls: tuple[int, ...] = field(init=False, repr=False, compare=False)
     is_wall: np.ndarray = field(init=False, repr=False, compare=False)
+    edge_turn: FloatArray = field(init=False, repr=False, compare=False)  # +1 where the ring is counter-clockwise
+    shape_array: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         shapes = tuple(sensed_shape(o) for o in self.obstacles)
@@ -199,18 +201,21 @@ class SensorModel:
         delta = max((extrusion_distance([r]) for r in rings), default=0.0)
         object.__setattr__(self, "diameter_m", delta)
         object.__setattr__(self, "extrusion_m", 2.0 * (self.range_m + extrusion_distance(rings)) + 1.0)
-        edges, owner = [np.zeros((0, 4))], [np.zeros(0, dtype=np.int64)]
+        edges, owner, turn = [np.zeros((0, 4))], [np.zeros(0, dtype=np.int64)], [np.zeros(0)]
         for i, ring in enumerate(self.rings):
             if ring is not None:
                 edges.append(np.hstack([ring, np.roll(ring, -1, axis=0)]))
                 owner.append(np.full(len(ring), i, dtype=np.int64))
+                turn.append(np.full(len(ring), 1.0 if signed_area(ring[:, 0], ring[:, 1]) > 0.0 else -1.0))
         e = np.vstack(edges)
+        object.__setattr__(self, "edge_turn", np.concatenate(turn))
         object.__setattr__(self, "edges", e)
         object.__setattr__(self, "edge_bounds", np.column_stack([
             np.minimum(e[:, 0], e[:, 2]), np.minimum(e[:, 1], e[:, 3]),
             np.maximum(e[:, 0], e[:, 2]), np.maximum(e[:, 1], e[:, 3])]))
         object.__setattr__(self, "edge_owner", np.concatenate(owner))
         object.__setattr__(self, "walls", tuple(i for i, o in enumerate(self.obstacles) if isinstance(o, Wall)))
+        object.__setattr__(self, "shape_array", np.array(list(shapes) + [None], dtype=object)[:-1])
         object.__setattr__(self, "is_wall", np.array([isinstance(o, Wall) for o in self.obstacles] + [False]))
 
     def range_polygon(self, x: float, y: float) -> ShapelyPolygon:
@@ -314,24 +319,28 @@ class FastView:
         """The whole seen-free fan F' (contained in the reference F)."""
         return shapely.polygons(self.fan.ring(0, len(self.fan.rho_lo) - 1))
 
-    def free_over(self, b: tuple[float, float, float, float]) -> ShapelyPolygon | None:
-        """The part of F' over the wedges that box b meets (F' meets b only there); None if it cannot reach b."""
+    def ring_over(self, b: tuple[float, float, float, float]) -> FloatArray | None:
+        """The ring of F' over the wedges that box b meets (F' meets b only there); None if it cannot reach b."""
         fan = self.fan
         x, y = fan.x, fan.y
         gap = math.hypot(max(b[0] - x, 0.0, x - b[2]), max(b[1] - y, 0.0, y - b[3]))
+        m = len(fan.rho_lo)
         if gap == 0.0:
-            return self.free()
-        if gap >= max(float(fan.rho_lo.max()), float(fan.rho_hi.max())):
+            return fan.ring(0, m - 1)
+        if gap >= fan.reach:
             return None
         tc = math.atan2(0.5 * (b[1] + b[3]) - y, 0.5 * (b[0] + b[2]) - x)
         rel = [(math.atan2(py - y, px - x) - tc + math.pi) % (2.0 * math.pi) - math.pi
                for px in (b[0], b[2]) for py in (b[1], b[3])]
         k0, k1 = fan.wedges_over(tc + min(rel), max(rel) - min(rel))
-        m = len(fan.rho_lo)
-        ks = np.arange(k0, k1 + 1) % m
-        if max(float(fan.rho_lo[ks].max()), float(fan.rho_hi[ks].max())) <= gap:
+        if k1 - k0 + 1 < m and fan.reach_over(k0, k1) <= gap:
             return None
-        return shapely.polygons(fan.ring(k0, k1))
+        return fan.ring(k0, k1)
+
+    def free_over(self, b: tuple[float, float, float, float]) -> ShapelyPolygon | None:
+        """`ring_over` as a polygon."""
+        r = self.ring_over(b)
+        return None if r is None else shapely.polygons(r)
 
 
 def fast_view(model: SensorModel, x: float, y: float) -> FastView | None:
@@ -341,6 +350,16 @@ def fast_view(model: SensorModel, x: float, y: float) -> FastView | None:
     in B is on one of its edges; its hit points V are seen points of it, so
     box(V, Delta) contains it (module docstring), grown by 1e-6 m for rounding.
     Walls enter as their line, clipped to 2 R either side of x's foot on it.
+
+    Edges that face away from x (x strictly on their inner side) are left out;
+    the fan's argument needs only that the first obstacle point q on a segment
+    from x lies on a listed edge. If q is inside an edge e and x is off e's
+    line, the segment crosses e there from outside to inside, so x is on e's
+    outer side. If q is a vertex whose two edges both face away, x is on the
+    inner side of both lines, and near a vertex the polygon is the
+    intersection (convex corner) or the union (reflex corner) of those two
+    inner half planes, so the segment would be inside just before q: q is
+    not first. (x on a line counts as facing x.)
     """
     obs = model.obstacles
     r = model.range_m
@@ -349,11 +368,13 @@ def fast_view(model: SensorModel, x: float, y: float) -> FastView | None:
     eb = model.edge_bounds
     gap = np.hypot(np.maximum(np.maximum(eb[:, 0] - x, x - eb[:, 2]), 0.0),
                    np.maximum(np.maximum(eb[:, 1] - y, y - eb[:, 3]), 0.0))
-    sel = np.flatnonzero(gap < cap)
-    ax, ay, bx, by = (model.edges[sel, c] for c in range(4))
+    e = model.edges
+    inner = model.edge_turn * ((e[:, 2] - e[:, 0]) * (y - e[:, 1]) - (e[:, 3] - e[:, 1]) * (x - e[:, 0]))
+    sel = np.flatnonzero((gap < cap) & (inner <= 0.0))  # strictly back-facing edges left out (see below)
+    ax, ay, bx, by = (e[sel, c] for c in range(4))
     owner = model.edge_owner[sel]
-    cand = np.unique(owner)
-    if len(cand) and shapely.intersects_xy(np.array([model.shapes[i] for i in cand], dtype=object), x, y).any():
+    cand = np.flatnonzero(np.bincount(owner, minlength=len(obs)))
+    if len(cand) and shapely.intersects_xy(model.shape_array[cand], x, y).any():
         return None
     wall_e = []
     for i in near:
@@ -416,6 +437,7 @@ def observe(model: SensorModel, prev: MapState, x: float, y: float) -> MapState:
         return observe_reference(model, prev, x, y)
     known = list(prev.known)
     _known_walls(model, known, v.near)
+    todo, rings = [], []
     for i, k in enumerate(known):
         if isinstance(model.obstacles[i], Wall):
             continue
@@ -425,13 +447,28 @@ def observe(model: SensorModel, prev: MapState, x: float, y: float) -> MapState:
                 k = shapely_box(*bx)
             elif not _within(k.bounds, bx):
                 k = k.intersection(shapely_box(*bx))
-        if k is None:
+            known[i] = k
+        if k is None or k.is_empty:
             continue
-        if not k.is_empty:
-            f = v.free_over(k.bounds)
-            if f is not None and shapely.intersects(k, f):
-                k = _carve(k, f)
-        known[i] = k
+        ring = v.ring_over(k.bounds)
+        if ring is not None:
+            todo.append(i)
+            rings.append(ring)
+    if todo:
+        # All carves in one vectorised pass: polygons, the intersects filter, differences, the keep rule.
+        lens = [len(r) for r in rings]
+        frees = shapely.polygons(shapely.linearrings(np.vstack(rings), indices=np.repeat(np.arange(len(rings)), lens)))
+        ks = np.array([known[i] for i in todo], dtype=object)
+        meet = shapely.intersects(ks, frees)
+        idx = np.flatnonzero(meet)
+        if len(idx):
+            k1 = ks[idx]
+            k2 = shapely.difference(k1, frees[idx])
+            a1, a2 = shapely.area(k1), shapely.area(k2)
+            grow = shapely.get_num_coordinates(k2) - shapely.get_num_coordinates(k1)
+            keep = shapely.is_empty(k2) | (a1 - a2 > MIN_CARVE_SHARE * a1) | ((a1 - a2 > 0.0) & (grow <= 8))
+            for j in np.flatnonzero(keep).tolist():
+                known[todo[int(idx[j])]] = k2[j]
     return MapState(tuple(known), prev.updates + 1)
 
 

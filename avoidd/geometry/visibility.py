@@ -83,16 +83,21 @@ class Fan:
         pts_all, keep_all = self._points()
         if k1 - k0 + 1 >= m:
             pts = pts_all[keep_all]
-            apex = False
         else:
-            idx = np.arange(2 * k0, 2 * k1 + 2) % (2 * m)
-            keep = keep_all[idx]
-            keep[0] = keep[-1] = True  # the sub-fan's own ends: a merge across them is not this ring's
-            pts = pts_all[idx[keep]]
-            apex = True
-        rep = np.r_[False, np.all(pts[1:] == pts[:-1], axis=1)]
-        pts = pts[~rep]
-        return np.vstack([[self.x, self.y], pts]) if apex else pts
+            a, b = (2 * k0) % (2 * m), (2 * k1 + 2) % (2 * m)
+            if a < b:
+                idx = np.flatnonzero(keep_all[a:b]) + a
+            else:
+                idx = np.concatenate([np.flatnonzero(keep_all[a:]) + a, np.flatnonzero(keep_all[:b])])
+            # The sub-fan's own ends are kept: a merge across them is not this ring's.
+            ends = np.array([a, (b - 1) % (2 * m)])
+            if len(idx) == 0 or idx[0] != a:
+                idx = np.concatenate([ends[:1], idx])
+            if idx[-1] != ends[1]:
+                idx = np.concatenate([idx, ends[1:]])
+            pts = np.concatenate([[[self.x, self.y]], pts_all[idx]])
+        d = pts[1:] != pts[:-1]
+        return pts[np.concatenate([[True], d[:, 0] | d[:, 1]])]
 
     def _points(self) -> tuple[FloatArray, np.ndarray]:
         """A_k, B_k of every wedge, and which of them the whole ring keeps (cached: the fan is immutable)."""
@@ -118,6 +123,20 @@ class Fan:
         object.__setattr__(self, "_cache", (pts, keep))
         return pts, keep
 
+    @property
+    def reach(self) -> float:
+        """The farthest the fan reaches from x."""
+        return max(float(self.rho_lo.max()), float(self.rho_hi.max()))
+
+    def reach_over(self, k0: int, k1: int) -> float:
+        """The farthest the fan reaches over wedges k0..k1 (unwrapped, fewer than m)."""
+        m = len(self.rho_lo)
+        a, b = k0 % m, k1 % m
+        if a <= b:
+            return max(float(self.rho_lo[a:b + 1].max()), float(self.rho_hi[a:b + 1].max()))
+        return max(float(self.rho_lo[a:].max()), float(self.rho_hi[a:].max()),
+                   float(self.rho_lo[:b + 1].max()), float(self.rho_hi[:b + 1].max()))
+
     def wedges_over(self, lo: float, width: float) -> tuple[int, int]:
         """Unwrapped wedge indices k0 <= k1 covering directions [lo, lo + width], one wedge to spare each side."""
         m = len(self.rho_lo)
@@ -141,7 +160,8 @@ def visibility_fan(
     uni = -math.pi + (2.0 * math.pi / min_rays) * np.arange(min_rays)
     theta0 = np.unique(np.concatenate([ta, tb, uni]))
     m = len(theta0)
-    uniform = np.isin(theta0, uni)
+    uniform = np.zeros(m, dtype=bool)
+    uniform[np.searchsorted(theta0, uni)] = True
     theta = np.r_[theta0, theta0[0] + 2.0 * math.pi]
     rho_lo, rho_hi = np.full(m, cap), np.full(m, cap)
     hit_d, hit_edge = np.full(m, np.inf), np.full(m, -1, dtype=np.int64)
