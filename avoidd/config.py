@@ -37,6 +37,7 @@ from avoidd.geometry.obstacles import Obstacle
 from avoidd.protocol import Autopilot, VehicleType
 from avoidd.recording import RecordingConfig
 from avoidd.scenario import Scenario, Sensing, load_scenario
+from avoidd.signing import SigningConfig, check_config_permissions, read_key_file
 from avoidd.transport import Endpoint, parse_connection
 from avoidd.vehicle import VehicleLimits
 from avoidd.worldfiles import GeoWorld, is_world_file, read_world_file
@@ -129,6 +130,7 @@ class Config:
     target: tuple[float, float] | None = None
     scenario: Scenario | None = None
     world: WorldConfig = field(default_factory=WorldConfig)
+    signing: SigningConfig | None = None
     origin: tuple[float, float, float] | None = None  # (lat, lon, alt); None: the vehicle's home
     position_source: str = "global"
     rates: Rates = field(default_factory=Rates)
@@ -323,6 +325,18 @@ def _world_sources(r: _R, v: Any) -> WorldConfig:
     return WorldConfig(sc, tuple(files), (), fence, refresh)
 
 
+def _signing(r: _R, v: Any) -> SigningConfig:
+    """MAVLink 2 signing: the key file (raw, hex or base64; chmod 600), this link's id, unsigned frames or not."""
+    m = r.mapping(v, "signing", {"key_file", "link_id", "allow_unsigned"})
+    if "key_file" not in m:
+        raise r.fail("signing.key_file", "is required (a file holding the 32-byte key)")
+    path = _path(r, m["key_file"], "signing.key_file")
+    key = read_key_file(path, f"{r.source}: signing.key_file")
+    link_id = r.integer(m.get("link_id", 0), "signing.link_id", 0, 255)
+    allow = r.boolean(m.get("allow_unsigned", False), "signing.allow_unsigned")
+    return SigningConfig(path, key, link_id, allow)
+
+
 def _world_obstacles(r: _R, cfg: Config) -> Config:
     """The world files' obstacles, each around its origin (default: the configuration's)."""
     w = cfg.world
@@ -428,6 +442,7 @@ SECTIONS: dict[str, tuple[str, Callable[[_R, Any], Any]]] = {
         ),
     ),
     "logging": ("logging", _logging),
+    "signing": ("signing", _signing),
     "recording": (
         "recording",
         lambda r, v: r.section(
@@ -507,6 +522,7 @@ def load_config(path: str | Path) -> Config:
         raise InputError(str(path), "no such file") from None
     except (OSError, UnicodeDecodeError) as e:
         raise InputError(str(path), f"cannot be read: {e}") from None
+    check_config_permissions(p)  # world-writable: anyone could choose the key, the link and the world
     try:
         doc = yaml.safe_load(text)
     except yaml.YAMLError as e:

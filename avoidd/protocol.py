@@ -192,6 +192,8 @@ class Stats:
     ignored: int = 0
     no_origin: int = 0
     sent: int = 0
+    rejected_signature: int = 0  # signing required: unsigned (or badly signed) frames dropped
+    unsigned_accepted: int = 0  # signing with allow_unsigned: unsigned frames let through
 
 
 def _finite(*values: float) -> bool:
@@ -246,6 +248,18 @@ class Connection:
             self._reset_parser()
         return out
 
+    def enable_signing(self, key: bytes, link_id: int, timestamp_10us: int, allow_unsigned: bool = False) -> None:
+        """MAVLink 2 signing: sign every frame sent; accept unsigned frames only if `allow_unsigned` (counted).
+
+        `timestamp_10us` is the first signing timestamp (`avoidd.signing.signing_timestamp` of the wall
+        clock): the caller's, since this class reads no clock. pymavlink checks incoming signatures,
+        their timestamps (a replayed frame is refused) and, for unsigned frames, asks `allow_unsigned`.
+        """
+        sig = self._mav.signing
+        sig.secret_key, sig.link_id, sig.sign_outgoing = bytes(key), link_id, True
+        sig.timestamp = timestamp_10us
+        sig.allow_unsigned_callback = (lambda mav, msg_id: True) if allow_unsigned else None
+
     def _reset_parser(self) -> None:
         self._mav.buf = bytearray()
         self._mav.buf_index = 0
@@ -254,9 +268,13 @@ class Connection:
     def _event(self, m: mavlink.MAVLink_message) -> Event | None:
         t = m.get_type()
         if t == "BAD_DATA":
-            self.stats.malformed += 1
+            if "Invalid signature" in str(getattr(m, "reason", "")):
+                self.stats.rejected_signature += 1
+            else:
+                self.stats.malformed += 1
             return None
         self.stats.frames += 1
+        self.stats.unsigned_accepted = self._mav.signing.unsigned_count
         if t.startswith("UNKNOWN"):
             self.stats.ignored += 1
             return None

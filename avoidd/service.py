@@ -49,6 +49,7 @@ from avoidd.protocol import (
     VehicleType,
 )
 from avoidd.recording import Recorder, open_recorder
+from avoidd.signing import signing_timestamp
 from avoidd.transport import Transport, open_transport
 from avoidd.vehicle import VehicleState
 from avoidd.world import KnownWorld
@@ -123,6 +124,9 @@ class Service:
         origin = GeoOrigin(*cfg.origin) if cfg.origin is not None else None
         datagrams = cfg.endpoint.kind in ("udpin", "udpout")
         self.conn = Connection(ap.sysid, ap.compid, own_sysid=cfg.own_sysid, origin=origin, datagrams=datagrams)
+        if cfg.signing is not None:  # MAVLink 2 signing; its timestamps are wall-clock time, as MAVLink defines them
+            s = cfg.signing
+            self.conn.enable_signing(s.key, s.link_id, signing_timestamp(time.time()), s.allow_unsigned)
         self.telemetry = Telemetry()
         self.params: dict[str, float] = {}
         self.controller: Controller | None = None

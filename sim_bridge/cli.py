@@ -71,6 +71,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--roll-lag", type=float, metavar="S", help="plane: first-order bank lag time constant")
     p.add_argument("--delay-s", type=float, help="command delay T_d (default: the scenario's)")
     p.add_argument("--quiet", action="store_true", help="no status line on stderr")
+    p.add_argument("--signing-key", metavar="FILE", help="MAVLink 2 signing key (32 bytes: raw, hex or base64)")
+    p.add_argument("--allow-unsigned", action="store_true", help="with --signing-key: accept unsigned frames too")
     p.add_argument(
         "--trajectory-out",
         metavar="FILE",
@@ -111,6 +113,13 @@ def make_emulator(args: argparse.Namespace) -> tuple[Emulator, str]:
         effects=Effects(args.tilt_coupling, args.accel_limit, args.roll_lag),
         delay_s=args.delay_s,
     )
+    if args.signing_key:
+        import time
+
+        from avoidd.signing import read_key_file, signing_timestamp
+
+        key = read_key_file(args.signing_key, "--signing-key")
+        emu.link.enable_signing(key, signing_timestamp(time.time()), allow_unsigned=args.allow_unsigned)
     return emu, " ".join(str(a) for a in addresses)
 
 

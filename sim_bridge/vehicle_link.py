@@ -131,6 +131,7 @@ class VehicleLink:
         self._outbox = _Outbox()
         self._mav = mavlink.MAVLink(self._outbox, srcSystem=config.system_id, srcComponent=config.component_id)
         self._parsers: dict[object, mavlink.MAVLink] = {}
+        self._signing: tuple[bytes, bool] | None = None  # (key, allow_unsigned) once enable_signing was called
         period = 1.0 / config.rate_hz
         self.intervals_s: dict[str, float | None] = {
             "HEARTBEAT": 1.0,
@@ -146,6 +147,23 @@ class VehicleLink:
         self._fence = fence_items(vehicle.scenario.obstacles, config.origin)
         self._altitude_m = FLIGHT_ALTITUDE_M[self.flavour.vehicle_type]
 
+    def enable_signing(
+        self, key: bytes, timestamp_10us: int, *, link_id: int = 0, allow_unsigned: bool = False
+    ) -> None:
+        """MAVLink 2 signing: sign what the vehicle sends; drop unsigned frames unless `allow_unsigned`."""
+        sig = self._mav.signing
+        sig.secret_key, sig.link_id, sig.sign_outgoing, sig.timestamp = bytes(key), link_id, True, timestamp_10us
+        self._signing = (bytes(key), allow_unsigned)
+        for p in self._parsers.values():
+            self._sign_parser(p)
+
+    def _sign_parser(self, p: mavlink.MAVLink) -> mavlink.MAVLink:
+        if self._signing is not None:
+            p.signing.secret_key = self._signing[0]
+            p.signing.timestamp = self._mav.signing.timestamp
+            p.signing.allow_unsigned_callback = (lambda mav, msg_id: True) if self._signing[1] else None
+        return p
+
     # -- the two entry points -------------------------------------------------------------------------
     def receive(self, data: bytes, source: object, now_s: float, *, datagram: bool = False) -> list[bytes]:
         """Decode `data` from `source`, act on it at `now_s`, and return the encoded replies.
@@ -156,7 +174,7 @@ class VehicleLink:
         """
         parser = self._parsers.get(source)
         if parser is None:
-            parser = self._parsers[source] = _parser()
+            parser = self._parsers[source] = self._sign_parser(_parser())
         try:
             msgs = parser.parse_buffer(data) or []
         except mavlink.MAVError:
@@ -164,7 +182,7 @@ class VehicleLink:
             msgs = []
         if datagram and parser.buf_len() > 0:
             self.counters["bad_data"] += 1
-            self._parsers[source] = _parser()
+            self._parsers[source] = self._sign_parser(_parser())
         for msg in msgs:
             self._dispatch(msg, now_s)
         return self._outbox.take()

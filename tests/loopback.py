@@ -12,6 +12,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import math
+from collections.abc import Awaitable, Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -72,10 +73,15 @@ async def fly(
     emulator: dict[str, Any] | None = None,
     max_s: float | None = None,
     transport: Any = None,
+    prepare: Callable[[Emulator], None] | None = None,
+    during: Callable[[Flight], Awaitable[None]] | None = None,
 ) -> Flight:
+    """Fly; `prepare(emulator)` before it serves (signing, say), `during(flight)` as a task while it flies."""
     sc = load_scenario(scenario_path)
     clock = ScaledClock(speedup)
     emu = Emulator(sc, autopilot="ardupilot", vehicle_type="copter", clock=clock, mode="hold", **(emulator or {}))
+    if prepare is not None:
+        prepare(emu)
     async with emu.running("udpin:127.0.0.1:0"):
         _, port = await emu.wait_ready()
         cfg = parse_config({**config, "connection": f"udpout:127.0.0.1:{port}"}, "<test>", scenario_path.parent)
@@ -87,6 +93,7 @@ async def fly(
 
         flight.svc.on_tick = on_tick
         daemon = asyncio.create_task(flight.svc.run())
+        side = asyncio.create_task(during(flight)) if during is not None else None
         tx, ty = sc.target
         limit = sc.max_time_s if max_s is None else max_s
         try:
@@ -97,6 +104,10 @@ async def fly(
                     break
                 await clock.sleep(sc.limits.step_s)
         finally:
+            if side is not None:
+                if side.done() and side.exception() is not None:
+                    raise side.exception()  # type: ignore[misc]
+                side.cancel()
             daemon.cancel()
             with contextlib.suppress(asyncio.CancelledError):
                 await daemon
