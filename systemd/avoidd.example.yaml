@@ -68,3 +68,10 @@ logging: {level: info}
 # Every session, both directions, as a standard .tlog (replay it: avoidd replay FILE.tlog --world ...).
 # dir: default $STATE_DIRECTORY (systemd's StateDirectory=avoidd), else /var/lib/avoidd if it exists.
 recording: {enabled: true}
+
+# MAVLink 2 signing: the autopilot and avoidd share a 32-byte key, in a file holding 32 raw bytes,
+# 64 hex digits or base64 (head -c 32 /dev/urandom | base64 > /etc/avoidd/signing.key), readable by
+# avoidd alone (chmod 600: a key file readable by group or others stops the daemon, and so does a
+# world-writable configuration). Every frame avoidd sends is signed; unsigned frames are dropped
+# (and counted) unless allow_unsigned. link_id tells avoidd's link apart in the signatures.
+#   signing: {key_file: /etc/avoidd/signing.key, link_id: 1, allow_unsigned: false}
