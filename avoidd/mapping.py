@@ -28,6 +28,16 @@ So at every update each known approximation contains its real obstacle
 (over-approximation), knowledge only shrinks (Obst_i = Obst_(i-1) \\ F_i), and
 an obstacle is known only once part of it was in range and visible.
 
+`observe` computes the same kind of observation without shapely overlays
+(`observe_reference` keeps the overlay version as the baseline and the test
+reference): F' is the visibility fan of `avoidd.geometry.visibility`, a
+polygon proved to be seen free space within the disk inscribed in B, so
+F' is inside F and everything above holds with F' for F (only less is
+carved). An obstacle is seen when a ray's first hit lands on it, and its box
+is built from those hit points, which are seen points of it. Each
+approximation is carved only by the part of F' over the wedges its bounding
+box meets, the only part that can meet it.
+
 The extrusion distance is D = 2 (R + Delta_scene), Delta_scene the largest
 distance between two vertices in the scene: at least the thesis' bound, and
 large enough that every shadow's back cap (at least D cos(pi/4) from x) lies
@@ -437,18 +447,21 @@ def observe(model: SensorModel, prev: MapState, x: float, y: float) -> MapState:
         return observe_reference(model, prev, x, y)
     known = list(prev.known)
     _known_walls(model, known, v.near)
+    clip = []
+    for i, bx in v.boxes.items():
+        k = known[i]
+        if k is None:
+            known[i] = shapely_box(*bx)
+        elif not _within(k.bounds, bx):
+            clip.append(i)
+    if clip:  # the approximations not yet inside their new box, intersected in one call
+        cut = shapely.intersection(np.array([known[i] for i in clip], dtype=object),
+                                   shapely.box(*np.array([v.boxes[i] for i in clip]).T))
+        for i, g in zip(clip, cut.tolist(), strict=True):
+            known[i] = g
     todo, rings = [], []
     for i, k in enumerate(known):
-        if isinstance(model.obstacles[i], Wall):
-            continue
-        bx = v.boxes.get(i)
-        if bx is not None:
-            if k is None:
-                k = shapely_box(*bx)
-            elif not _within(k.bounds, bx):
-                k = k.intersection(shapely_box(*bx))
-            known[i] = k
-        if k is None or k.is_empty:
+        if k is None or isinstance(model.obstacles[i], Wall) or k.is_empty:
             continue
         ring = v.ring_over(k.bounds)
         if ring is not None:
