@@ -47,7 +47,13 @@ def parse_origin(text: str) -> GeoOrigin:
 
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog=PROG, description="A unicycle vehicle emulator speaking MAVLink as PX4 or ArduPilot.")
-    p.add_argument("scenario", metavar="SCENARIO.yaml", help="the scenario file: start pose and vehicle limits")
+    p.add_argument(
+        "scenario", metavar="SCENARIO.yaml", nargs="?", help="the scenario file: start pose and vehicle limits"
+    )
+    p.add_argument("--replay", metavar="FLIGHT.tlog", help="re-stream a recorded flight instead (no scenario)")
+    p.add_argument("--replay-sysid", type=int, help="with --replay: the recorded autopilot (default: the first)")
+    p.add_argument("--start-s", type=float, default=0.0, help="with --replay: skip this many recorded seconds")
+    p.add_argument("--duration-s", type=float, help="with --replay: stream this many recorded seconds")
     p.add_argument("--autopilot", choices=[a.value for a in Autopilot], default="px4")
     p.add_argument("--type", dest="vehicle_type", choices=[t.value for t in VehicleType], default="copter")
     d = DEFAULT_ORIGIN
@@ -151,9 +157,38 @@ async def _fly(emu: Emulator, address: str, quiet: bool) -> None:
         # else SIGTERM cancelled the emulator: a clean stop
 
 
+def _replay(args: argparse.Namespace) -> int:
+    """``--replay FLIGHT.tlog``: the recorded autopilot's frames at the recorded pace (x --speedup) on --connect."""
+    from sim_bridge.replay import load_tlog, stream_tlog
+    from sim_bridge.transport import open_endpoint
+
+    data = load_tlog(args.replay)
+    connect = args.connect if isinstance(args.connect, list) else [args.connect]
+    address = parse_address((connect or ["udpout:127.0.0.1:14550"])[0])
+    clock = ScaledClock(args.speedup)
+
+    async def run() -> None:
+        endpoint = await open_endpoint(address, lambda data, source: None)  # a recording: it hears nothing
+        try:
+            st = await stream_tlog(data, endpoint, clock, sysid=args.replay_sysid, start_s=args.start_s,
+                                   duration_s=args.duration_s, where=f"--replay {args.replay}")  # fmt: skip
+        finally:
+            endpoint.close()
+        if not args.quiet:
+            print(f"{PROG}: re-streamed {st.sent} frames ({st.recorded_s:.1f} recorded s) of autopilot "
+                  f"{st.autopilot[0]},{st.autopilot[1]} to {address}", file=sys.stderr)  # fmt: skip
+
+    asyncio.run(run())
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
+        if args.replay is not None:
+            return _replay(args)
+        if args.scenario is None:
+            raise InputError("SCENARIO.yaml", "is required (or --replay FLIGHT.tlog)")
         emu, address = make_emulator(args)
         asyncio.run(_serve(emu, address, args.quiet, args.trajectory_out))
     except InputError as e:
