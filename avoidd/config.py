@@ -482,6 +482,11 @@ def parse_config(doc: Any, source: str = "<config>", base: Path | None = None) -
 def _check(r: _R, cfg: Config) -> Config:
     """Cross-field rules."""
     cfg = _world_obstacles(r, cfg)
+    if (cfg.world.files or cfg.world.fence) and cfg.scenario is not None and cfg.scenario.sensing is not None:
+        # Shadow mapping swaps in its own world of sensed scenario obstacles; known zones beside it are not
+        # wired in yet, and silently dropping them (or sensing them) would be wrong.
+        key = "world.fence" if cfg.world.fence else "world.files"
+        raise r.fail(key, "cannot be combined with a shadow-mapped scenario yet; write world.sensing: known")
     if cfg.vehicle is None and cfg.scenario is None:
         raise r.fail("vehicle", "is required (or give world.scenario and write vehicle: from_scenario)")
     if cfg.mission == "point_and_go" and cfg.target is None:

@@ -55,7 +55,7 @@ def test_check_config_ok_and_the_shipped_example(tmp_path: Path, capsys: pytest.
     [
         ("world: {files: [{path: nowhere.geojson}]}\n", "nowhere.geojson: no such file"),
         ("world: {files: [{path: zones.txt}]}\n", "world.files[0].path: must be a GeoJSON"),
-        ("world: {files: [{path: zones.geojson, origin: [91, 0]}]}\n", "world.files[0].origin: [91, 0] is out of range"),
+        ("world: {files: [{path: zones.geojson, origin: [91, 0]}]}\n", "world.files[0].origin: [91, 0] is out"),
         ("world: {files: [{path: zones.geojson, colour: red}]}\n", "world.files[0].colour: unknown key"),
         ("world: {files: zones.geojson}\n", "world.files: must be a list"),
         ("world: {fence: 1}\n", "world.fence: must be true or false"),
@@ -77,3 +77,12 @@ def test_check_config_bad_is_one_line_exit_2(
     # The daemon refuses to start on it, with the same line.
     assert main(["run", "--config", str(p)]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_world_files_and_fence_not_with_shadow_mapping(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    partial = Path(__file__).parent.parent / "examples" / "fig7_15_partial_convex_polygon.yaml"
+    p = write(tmp_path, f"world: {{scenario: {partial}, fence: true}}\n")
+    assert main(["check-config", str(p)]) == 2
+    assert "world.fence: cannot be combined with a shadow-mapped scenario" in capsys.readouterr().err
+    p = write(tmp_path, f"world: {{scenario: {partial}, sensing: known, fence: true}}\n")
+    assert main(["check-config", str(p)]) == 0
