@@ -8,6 +8,7 @@ before it flies and reaches the target with no collision against those obstacles
 from __future__ import annotations
 
 import asyncio
+from dataclasses import replace
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -131,3 +132,34 @@ async def test_daemon_downloads_the_emulators_fence_and_avoids_it(tmp_path: Path
     rows = flight.emu.trajectory
     assert any(m.avoiding for _, m in flight.modes), "the fence should have needed a maneuver"
     assert_no_collision(sc, SimpleNamespace(x=[r.x_m for r in rows], y=[r.y_m for r in rows]))
+
+
+def test_a_changed_fence_is_swapped_into_the_running_supervisor() -> None:
+    from avoidd.control import Controller
+    from avoidd.service import Service
+
+    doc = {"connection": "udpin:127.0.0.1:0", "vehicle": {"speed_m_s": 10, "max_turn_rate_rad_s": 0.5},
+           "target": [500, 0], "world": {"fence": True, "fence_refresh_s": 30},
+           "origin": {"lat_deg": ORIGIN.lat_deg, "lon_deg": ORIGIN.lon_deg}}  # fmt: skip
+    svc = Service(parse_config(doc))
+    fw = svc.fence
+    assert fw is not None and svc.conn.origin is not None
+    svc.controller = c = Controller(svc.cfg, svc.world, svc.cfg.limits())
+    c.memory = replace(c.memory, hood_center=(1.0, 2.0))  # a cached neighbourhood of the old world
+
+    def download(t: float, items: list[MissionItem]) -> None:
+        fw.download.poll(t)
+        fw.on_event(MissionCount(len(items), MISSION_TYPE_FENCE), t)
+        for it in items:
+            fw.on_event(it, t)
+
+    download(0.0, [item(0, CIRCLE_EXCLUSION, 20.0, 200.0, 0.0)])
+    assert len(c.supervisor.world.obstacles) == 1 and c.memory.hood_center is None
+    assert c.world is c.supervisor.world is svc.world
+    c.memory = replace(c.memory, hood_center=(1.0, 2.0))
+    download(30.0, [item(0, CIRCLE_EXCLUSION, 20.0, 200.0, 0.0)])  # the same fence: nothing swapped
+    assert c.memory.hood_center == (1.0, 2.0)
+    download(60.0, [item(0, CIRCLE_EXCLUSION, 20.0, 200.0, 0.0), item(1, CIRCLE_EXCLUSION, 20.0, 400.0, 0.0)])
+    assert len(c.supervisor.world.obstacles) == 2 and c.memory.hood_center is None
+    download(90.0, [item(0, 16, 0.0, 0.0, 0.0)])  # a fence we cannot read: the one before stays
+    assert len(c.supervisor.world.obstacles) == 2
