@@ -128,9 +128,18 @@ def test_the_fast_free_space_is_inside_the_reference_free_space(world, path, wit
         assert fast.is_valid
         ref = free_space_reference(model, x, y)
         assert ref.buffer(1e-6).contains(fast), "the fan must be seen free space"
+        assert fast.area >= 0.98 * ref.area, "and nearly all of it: the fan is exact but for the rim"
         # every seen box contains its real obstacle
         view = fast_view(model, x, y)
         assert view is not None
+        # the part of the fan an approximation is carved by, for each one's box: valid, inside F
+        for o in obs:
+            if isinstance(o, Wall):
+                continue
+            sub = view.free_over(SPoly(o.points).buffer(300.0).bounds)
+            if sub is not None:
+                assert sub.is_valid
+                assert ref.buffer(1e-6).contains(sub)
         for i, b in view.boxes.items():
             assert SPoly.from_bounds(*b).buffer(1e-6).contains(SPoly(obs[i].points))
 

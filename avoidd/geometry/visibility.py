@@ -73,8 +73,8 @@ class Fan:
           lies in front of e's line, and within these wedges every obstacle
           point lies beyond it (beyond e's points on each ray, by the convexity
           argument of the module docstring), all within e's span (< pi).
-        * Points on the rim off the uniform rays are left out: a point on the
-          rim is a convex corner of a polygon inside the rim's disk, so leaving
+        * Points on the rim off the uniform rays, between two rim points, are
+          left out: a point on the rim is a convex corner of a polygon inside the rim's disk, so leaving
           it out cuts a triangle off (within an angle below pi, where the
           star-shaped ring has no other point): the ring only shrinks.
         Then repeated points are dropped.
@@ -112,9 +112,13 @@ class Fan:
         pts[0::2, 1] = self.y + r0 * np.sin(t0)
         pts[1::2, 0] = self.x + r1 * np.cos(t1)
         pts[1::2, 1] = self.y + r1 * np.sin(t1)
-        keep = np.empty(2 * m, dtype=bool)
-        keep[0::2] = (r0 < self.rim) | self.uniform
-        keep[1::2] = (r1 < self.rim) | np.roll(self.uniform, -1)
+        on_rim = np.empty(2 * m, dtype=bool)
+        on_rim[0::2], on_rim[1::2] = r0 >= self.rim, r1 >= self.rim
+        ray_uniform = np.empty(2 * m, dtype=bool)
+        ray_uniform[0::2], ray_uniform[1::2] = self.uniform, np.roll(self.uniform, -1)
+        # A rim point between two rim points goes (off the uniform rays); one beside a radial step stays,
+        # so the fan's side along a shadow stays on the ray.
+        keep = ~(on_rim & np.roll(on_rim, 1) & np.roll(on_rim, -1)) | ray_uniform
         one = (self.arg_lo == self.arg_hi) & (self.arg_lo >= 0)
         nxt = np.roll(np.arange(m), -1)
         mi = np.flatnonzero(one & one[nxt] & (self.arg_lo == self.arg_lo[nxt]))
