@@ -26,7 +26,9 @@ True
 
 from __future__ import annotations
 
+import hashlib
 import math
+import struct
 from dataclasses import dataclass, field
 from enum import StrEnum
 from struct import error as struct_error  # pymavlink lets struct.error through on some truncated frames
@@ -259,6 +261,23 @@ class Connection:
         sig.secret_key, sig.link_id, sig.sign_outgoing = bytes(key), link_id, True
         sig.timestamp = timestamp_10us
         sig.allow_unsigned_callback = (lambda mav, msg_id: True) if allow_unsigned else None
+
+    def sign_now(self, frame: bytes) -> bytes:
+        """A signed frame with a fresh signature (the next timestamp), to be called as it is sent.
+
+        Frames are packed when they are decided and sent from queues (a setpoint slot beside a control
+        queue), so they leave in another order than they were signed; the receiver refuses a timestamp
+        not above the last one of the stream (replay protection). Re-signing at send time keeps the
+        timestamps in sending order. The signature covers everything before it, CRC included, so only
+        the link id, timestamp and signature change. Unsigned frames come back as they are.
+        """
+        sig = self._mav.signing
+        if sig.secret_key is None or len(frame) < 25 or frame[0] != 0xFD or not frame[2] & 0x01:
+            return frame
+        body = frame[:-13]
+        tail = struct.pack("<BQ", sig.link_id, sig.timestamp)[:7]
+        sig.timestamp += 1
+        return body + tail + hashlib.sha256(sig.secret_key + body + tail).digest()[:6]
 
     def _reset_parser(self) -> None:
         self._mav.buf = bytearray()

@@ -498,6 +498,7 @@ class Service:
 
     def _write(self, frame: bytes, record: bool = True) -> bool:
         assert self.transport is not None
+        frame = self.conn.sign_now(frame)  # signing: timestamps in sending order, not packing order
         try:
             self.transport.send(frame)
         except OSError as e:

@@ -198,3 +198,22 @@ async def test_another_systems_messages_change_nothing(tmp_path: Path) -> None:
     assert hb.base_mode != 217  # the emulator's heartbeat, not the spoofer's
     rows = f.emu.trajectory
     assert_no_collision(load_scenario(world), SimpleNamespace(x=[r.x_m for r in rows], y=[r.y_m for r in rows]))
+
+
+def test_frames_sent_in_another_order_than_packed_are_still_accepted() -> None:
+    from avoidd.protocol import Connection
+
+    daemon = Connection(1, 1)
+    daemon.enable_signing(KEY, 1, signing_timestamp(time.time()))
+    vehicle = mavlink.MAVLink(None, srcSystem=1, srcComponent=1)
+    vehicle.robust_parsing = True
+    vehicle.signing.secret_key = KEY
+    first, second = daemon.heartbeat_bytes(), daemon.param_request_bytes("WPNAV_ACCEL")  # packed in this order
+    assert vehicle.parse_buffer(second)[0].get_type() == "PARAM_REQUEST_READ"
+    assert vehicle.parse_buffer(first)[0].get_type() == "BAD_DATA"  # sent late: its timestamp is refused
+    # Re-signed as they are sent, in the order they are sent: both accepted, the payload unchanged.
+    a, b = daemon.param_request_bytes("WPNAV_ACCEL"), daemon.heartbeat_bytes()
+    sb, sa = daemon.sign_now(b), daemon.sign_now(a)
+    assert sb[:-13] == b[:-13] and vehicle.parse_buffer(sb)[0].get_type() == "HEARTBEAT"
+    assert vehicle.parse_buffer(sa)[0].get_type() == "PARAM_REQUEST_READ"
+    assert Connection(1, 1).sign_now(b"\xfd\x00") == b"\xfd\x00"  # no key: as it is
