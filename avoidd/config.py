@@ -31,7 +31,7 @@ from typing import Any
 
 import yaml
 
-from avoidd.errors import InputError
+from avoidd.errors import InputError, key_name
 from avoidd.frames import GeoOrigin
 from avoidd.geometry.obstacles import Obstacle
 from avoidd.protocol import Autopilot, VehicleType
@@ -187,7 +187,7 @@ class _R:
             raise self.fail(key, f"must be a mapping, got {v!r}")
         for k in v:
             if k not in allowed:
-                raise self.fail(f"{key}.{k}", f"unknown key (expected one of: {', '.join(sorted(allowed))})")
+                raise self.fail(f"{key}.{key_name(k)}", f"unknown key (expected one of: {', '.join(sorted(allowed))})")
         return v
 
     def number(self, v: Any, key: str, *, positive: bool = False, minimum: float | None = None) -> float:
@@ -470,7 +470,7 @@ def parse_config(doc: Any, source: str = "<config>", base: Path | None = None) -
     values: dict[str, Any] = {}
     for key, raw in doc.items():
         if key not in SECTIONS:
-            raise r.fail(str(key), f"unknown key (expected one of: {', '.join(sorted(SECTIONS))})")
+            raise r.fail(key_name(key), f"unknown key (expected one of: {', '.join(sorted(SECTIONS))})")
         name, parse = SECTIONS[key]
         values[name] = parse(r, raw)
     if "endpoint" not in values:

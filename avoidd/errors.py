@@ -35,3 +35,11 @@ class GeometryError(AvoiddError):
 
 class TransitionError(AvoiddError):
     """An event that the supervisor's transition table does not allow in the current mode."""
+
+
+def key_name(key: object) -> str:
+    """A mapping key as an error message shows it: as written when it is a plain name, else repr()'d,
+    so that a key holding a line break (or any odd character) cannot break the one-line message."""
+    if isinstance(key, str) and key and key.isprintable() and not any(c.isspace() for c in key):
+        return key
+    return repr(key)

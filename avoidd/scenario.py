@@ -16,7 +16,7 @@ from typing import Any
 
 import yaml
 
-from avoidd.errors import GeometryError, InputError, ScenarioError
+from avoidd.errors import GeometryError, InputError, ScenarioError, key_name
 from avoidd.frames import GeoOrigin
 from avoidd.geometry.obstacles import Circle, Obstacle, Polygon, Wall, spline_from_coefficients
 from avoidd.supervisor.guards import left_center, right_center
@@ -80,7 +80,7 @@ class _Reader:
     def mapping(self, value: Any, field: str, allowed: set[str]) -> Mapping[str, Any]:
         if not isinstance(value, Mapping):
             raise self.fail(field, f"must be a mapping, got {type(value).__name__}")
-        unknown = sorted(str(k) for k in value if k not in allowed)
+        unknown = sorted(key_name(k) for k in value if k not in allowed)
         if unknown:
             raise self.fail(
                 f"{field}.{unknown[0]}" if field else unknown[0],
@@ -116,7 +116,7 @@ def parse_obstacle(r: _Reader, raw: Any, field: str) -> Obstacle:
     if not isinstance(raw, Mapping):
         raise r.fail(field, f"must be a mapping with a type, got {raw!r}")
     kind = raw.get("type")
-    if kind not in OBSTACLE_KEYS:
+    if not isinstance(kind, str) or kind not in OBSTACLE_KEYS:
         raise r.fail(f"{field}.type", f"must be one of {', '.join(sorted(OBSTACLE_KEYS))}, got {kind!r}")
     r.mapping(raw, field, OBSTACLE_KEYS[kind])
     for key in sorted(OBSTACLE_KEYS[kind] - {"type"}):

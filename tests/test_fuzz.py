@@ -22,7 +22,7 @@ from typing import Any
 
 import pytest
 import yaml
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
@@ -169,12 +169,11 @@ scalars = st.one_of(
     st.none(), st.booleans(), st.integers(-(10**6), 10**6), st.floats(allow_nan=True, allow_infinity=True),
     st.text(max_size=12), st.sampled_from(["auto", "wall", "polygon", "circle", "spline", "type", "points"]),
 )
-# Keys without control characters: a key with a line break in it is known to break the one-line
-# messages (test_known_finding_a_key_with_a_line_break below); drop this restriction once it is fixed.
-keys = st.text(st.characters(blacklist_categories=("Cc", "Cs")), max_size=10)
+# Keys of any text, line breaks and control characters included (a finding of this fuzzing, fixed).
+keys = st.text(st.characters(blacklist_categories=("Cs",)), max_size=10)
 yamlish = st.recursive(
     scalars,
-    lambda inner: st.one_of(st.lists(inner, max_size=5), st.dictionaries(keys | scalars.filter(_no_line_break),
+    lambda inner: st.one_of(st.lists(inner, max_size=5), st.dictionaries(keys | scalars,
                                                                           inner, max_size=5)),
     max_leaves=30,
 )
@@ -221,14 +220,7 @@ SCENARIO_DOCS = [d for d in (random_scenario_doc(s, v) for s in range(8) for v i
 SCENARIO_DOCS.append(yaml.safe_load(EXAMPLE.read_text(encoding="utf-8")))
 
 
-def _unhashable_obstacle_type(doc: Any) -> bool:
-    """An obstacle whose type is a list or a mapping: known to raise TypeError (see the known finding below)."""
-    obs = doc.get("obstacles") if isinstance(doc, dict) else None
-    return isinstance(obs, list) and any(isinstance(o, dict) and isinstance(o.get("type"), (list, dict)) for o in obs)
-
-
 def _parse_scenario_or_error(doc: Any) -> None:
-    assume(not _unhashable_obstacle_type(doc))  # drop once test_known_finding_an_unhashable_obstacle_type passes
     try:
         sc = parse_scenario(doc, "fuzz.yaml")
     except InputError as e:  # ScenarioError, and the world files' errors
@@ -263,21 +255,18 @@ def test_scenario_file_text_damaged(doc, data):
         _one_line_error(e)
 
 
-# Known findings of this fuzzing, in code owned elsewhere (avoidd/scenario.py, avoidd/config.py): strict
-# xfails, so that the fix turns them into failures that ask for the marker (and the restrictions above) to go.
+# Findings of this fuzzing, now fixed: kept as regression tests.
 
 
-@pytest.mark.xfail(strict=True, raises=TypeError, reason="parse_obstacle tests `kind in OBSTACLE_KEYS` unhashed")
-def test_known_finding_an_unhashable_obstacle_type():
+def test_finding_an_unhashable_obstacle_type():
     doc = {"vehicle": {"speed_m_s": 10, "max_turn_rate_rad_s": 1, "step_s": 0.1}, "start": [0, 0, 0],
            "target": [100, 0], "obstacles": [{"type": [], "points": [[0, 5], [1, 5], [1, 6]]}]}
     with pytest.raises(InputError):
         parse_scenario(doc, "fuzz.yaml")
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="unknown keys are echoed raw, line breaks included")
 @pytest.mark.parametrize("parse", [parse_scenario, parse_config], ids=["scenario", "config"])
-def test_known_finding_a_key_with_a_line_break(parse):
+def test_finding_a_key_with_a_line_break(parse):
     with pytest.raises(InputError) as e:
         parse({"a\nb": 1}, "fuzz.yaml")
     _one_line_error(e.value)
