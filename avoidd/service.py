@@ -134,7 +134,6 @@ class Service:
         self.world = world_with(cfg, self.world, cfg.world.obstacles)  # + the configured world files
         self.fence = FenceWatch(self, self.world.obstacles, cfg.world.fence_refresh_s) if cfg.world.fence else None
         self.recorder: Recorder | None = None
-        self.recorder: Recorder | None = None
         # A shadow-mapped world (chapter 6): the supervisor flies what `mapping` knows, updated off the tick.
         sensing = cfg.scenario.sensing if cfg.scenario is not None else None
         self.mapping = (
