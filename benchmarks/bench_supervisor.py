@@ -114,19 +114,30 @@ def bench_latency(quick: bool) -> None:
 
 def bench_examples() -> None:
     print("\n## Simulation speed of the thesis examples (multiple of real time)")
-    print("| example | flight s | wall s | x real time |")
-    print("|---|---:|---:|---:|")
-    speeds = []
+    print("CPU time of the closed loop; the baseline is the plain full-circle loop below (no index, no")
+    print("memo), run in the same process on the same example: the ratio is the steady figure.")
+    print("| example | flight s | avoidd x real time | baseline x real time | ratio |")
+    print("|---|---:|---:|---:|---:|")
+    speeds, ratios = [], []
     for p in sorted((ROOT / "examples").glob("fig7_*.yaml")):
         sc = load_scenario(p)
         if sc.sensing is not None:
             continue
-        runs = [simulate(sc) for _ in range(3)]
-        wall = statistics.median(r.wall_time_s for r in runs)
-        speeds.append(runs[0].time_s / wall)
-        print(f"| {p.stem} | {runs[0].time_s:.1f} | {wall:.3f} | {runs[0].time_s / wall:.0f} |")
+        ours, base = [], []
+        for _ in range(3):
+            t0 = time.thread_time()
+            res = simulate(sc)
+            ours.append(time.thread_time() - t0)
+            t0 = time.thread_time()
+            plain_full_circle(sc, sc.max_time_s)
+            base.append(time.thread_time() - t0)
+        x_ours = res.time_s / statistics.median(ours)
+        x_base = res.time_s / statistics.median(base)
+        speeds.append(x_ours)
+        ratios.append(x_ours / x_base)
+        print(f"| {p.stem} | {res.time_s:.1f} | {x_ours:.0f} | {x_base:.0f} | {x_ours / x_base:.2f} |")
     if speeds:
-        print(f"| **median** | | | **{statistics.median(speeds):.0f}** |")
+        print(f"| **median** | | **{statistics.median(speeds):.0f}** | | **{statistics.median(ratios):.2f}** |")
 
 
 def plain_full_circle(sc, max_time_s: float) -> float | None:  # type: ignore[no-untyped-def]
