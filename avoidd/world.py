@@ -28,6 +28,7 @@ from shapely.strtree import STRtree
 from avoidd.geometry.obstacles import Obstacle, Spline, Wall
 
 INF = math.inf
+MAX_CELLS_PER_OBSTACLE = 4096  # beyond this an obstacle is kept out of the grid (see KnownWorld)
 
 
 def bbox_distance(b: tuple[float, float, float, float], x: float, y: float) -> float:
@@ -56,6 +57,13 @@ class KnownWorld:
             if not all(math.isfinite(v) for v in b):
                 unbounded.append(i)
                 continue
+            nx = math.floor(b[2] / c) - math.floor(b[0] / c) + 1
+            ny = math.floor(b[3] / c) - math.floor(b[1] / c) + 1
+            if nx * ny > MAX_CELLS_PER_OBSTACLE:
+                # A huge box (a wide zone, a half plane drawn as a polygon) would fill the grid
+                # with millions of cells: keep it beside the walls, examined by every query.
+                unbounded.append(i)
+                continue
             for gx in range(math.floor(b[0] / c), math.floor(b[2] / c) + 1):
                 for gy in range(math.floor(b[1] / c), math.floor(b[3] / c) + 1):
                     grid.setdefault((gx, gy), []).append(i)
@@ -70,7 +78,10 @@ class KnownWorld:
         return self._bounds[i]
 
     def near(self, x: float, y: float, radius_m: float) -> tuple[int, ...]:
-        """Indices of the obstacles whose bounding box comes within `radius_m` of P, walls included."""
+        """Indices of the obstacles whose bounding box comes within `radius_m` of P, walls included.
+
+        Walls and obstacles too large for the grid are always returned (callers filter by box).
+        """
         c = self.cell_m
         found: set[int] = set()
         grid = self._grid
@@ -90,11 +101,16 @@ class KnownWorld:
 
     def extent(self) -> tuple[float, float, float, float]:
         """The box around every bounded obstacle (walls excluded)."""
-        finite = [b for b in self._bounds if all(math.isfinite(v) for v in b)]
-        if not finite:
-            return (0.0, 0.0, 0.0, 0.0)
-        arr = np.array(finite)
-        return (float(arr[:, 0].min()), float(arr[:, 1].min()), float(arr[:, 2].max()), float(arr[:, 3].max()))
+        return extent_of(self._bounds)
+
+
+def extent_of(bounds: Sequence[tuple[float, float, float, float]]) -> tuple[float, float, float, float]:
+    """The box around the finite boxes among `bounds` (0s when there are none)."""
+    finite = [b for b in bounds if all(math.isfinite(v) for v in b)]
+    if not finite:
+        return (0.0, 0.0, 0.0, 0.0)
+    arr = np.array(finite)
+    return (float(arr[:, 0].min()), float(arr[:, 1].min()), float(arr[:, 2].max()), float(arr[:, 3].max()))
 
 
 def min_separation_m(turn_radius_m: float, tolerance_m: float) -> float:
@@ -124,7 +140,7 @@ def separation_violation(obstacles: Sequence[Obstacle], required_m: float) -> tu
         return None
     finite = [i for i, o in enumerate(obstacles) if all(math.isfinite(v) for v in o.bounds)]
     walls = [i for i, o in enumerate(obstacles) if i not in set(finite)]
-    ext_box = KnownWorld(tuple(obstacles)).extent()
+    ext_box = extent_of([o.bounds for o in obstacles])
     extent = 10.0 * (max(abs(v) for v in ext_box) + required_m) + 1.0e5
     worst: tuple[int, int, float] | None = None
 
