@@ -67,8 +67,8 @@ from shapely.geometry import Polygon as ShapelyPolygon
 from shapely.geometry import box as shapely_box
 from shapely.geometry.base import BaseGeometry
 
-from avoidd.geometry.measurement import EdgeSet, FloatArray, ring_contains, rings_contain, signed_area
-from avoidd.geometry.obstacles import WALL_EXTENT_M, Circle, Obstacle, Polygon, Spline, Wall
+from avoidd.geometry.measurement import EdgeSet, FloatArray, ring_contains, signed_area
+from avoidd.geometry.obstacles import WALL_EXTENT_M, Circle, Obstacle, Polygon, RingMeasures, Spline, Wall
 from avoidd.geometry.shadows import edge_shadow, extrusion_distance
 from avoidd.geometry.visibility import Fan, visibility_fan
 from avoidd.vehicle import VehicleState
@@ -114,8 +114,12 @@ def sensed_shape(o: Obstacle) -> ShapelyPolygon | None:
 
 
 @dataclass(frozen=True)
-class KnownPolygon:
-    """A known approximation (one part), standing for the real obstacle `obstacle_index`; the Obstacle protocol."""
+class KnownPolygon(RingMeasures):
+    """A known approximation (one part), standing for the real obstacle `obstacle_index`; the Obstacle protocol.
+
+    Lighter than Polygon (no convex partition, which costs too much to rebuild at every update):
+    the inside test is the ring's even-odd test.
+    """
 
     points: tuple[tuple[float, float], ...]
     obstacle_index: int
@@ -143,24 +147,6 @@ class KnownPolygon:
     def contains(self, x: float, y: float) -> bool:
         b = self._bounds
         return b[0] <= x <= b[2] and b[1] <= y <= b[3] and ring_contains(self._xs, self._ys, x, y)
-
-    def distance(self, x: float, y: float, limit: float = math.inf) -> float:
-        """d_Q(P): 0 inside, else the distance to the nearest edge (any value >= `limit` beyond it)."""
-        if self.contains(x, y):
-            return 0.0
-        return self._edges.distance(x, y, limit)
-
-    def distances(self, xs: FloatArray, ys: FloatArray) -> FloatArray:
-        """d_Q at many points: 0 inside, else the nearest edge."""
-        d = self._edges.distances(xs, ys)
-        d[rings_contain(self._xs, self._ys, xs, ys)] = 0.0
-        return d
-
-    def nearest(self, x: float, y: float) -> tuple[float, float, float]:
-        if self.contains(x, y):
-            return 0.0, x, y
-        d, qx, qy, _ = self._edges.nearest(x, y)
-        return d, qx, qy
 
     def shape(self, extent_m: float = WALL_EXTENT_M) -> BaseGeometry:
         return ShapelyPolygon(self.points)

@@ -181,8 +181,44 @@ def _clean_ring(points: Sequence[Sequence[float]], what: str) -> list[tuple[floa
     return out
 
 
+class RingMeasures:
+    """Distances of a set bounded by one simple ring: 0 inside, else the nearest edge.
+
+    Shared by Polygon and the mapped world's known approximations; a subclass
+    provides `contains` (its own inside test), `_edges`, `_xs`, `_ys` and `_bounds`.
+    """
+
+    _edges: EdgeSet
+    _xs: FloatArray
+    _ys: FloatArray
+    _bounds: tuple[float, float, float, float]
+
+    def contains(self, x: float, y: float) -> bool:  # pragma: no cover - every subclass has its own
+        raise NotImplementedError
+
+    def distance(self, x: float, y: float, limit: float = INF) -> float:
+        """d_Q(P); any value >= `limit` when d_Q(P) >= `limit`."""
+        b = self._bounds
+        if b[0] <= x <= b[2] and b[1] <= y <= b[3] and self.contains(x, y):
+            return 0.0
+        return self._edges.distance(x, y, limit)
+
+    def distances(self, xs: FloatArray, ys: FloatArray) -> FloatArray:
+        """d_Q at many points (vectorised): 0 inside, else the nearest edge."""
+        d = self._edges.distances(xs, ys)
+        d[rings_contain(self._xs, self._ys, xs, ys)] = 0.0
+        return d
+
+    def nearest(self, x: float, y: float) -> tuple[float, float, float]:
+        """The closest point of the set to P, and its distance."""
+        if self.contains(x, y):
+            return 0.0, x, y
+        d, qx, qy, _ = self._edges.nearest(x, y)
+        return d, qx, qy
+
+
 @dataclass(frozen=True)
-class Polygon:
+class Polygon(RingMeasures):
     """A polygon, convex (definition 28) or not (section 5.1.3), in either orientation.
 
     Condition 2 per convex piece: a point is inside a piece when it is behind
@@ -247,25 +283,6 @@ class Polygon:
             else:
                 return True
         return False
-
-    def distance(self, x: float, y: float, limit: float = INF) -> float:
-        """d_Q(P); any value >= `limit` when d_Q(P) >= `limit`."""
-        b = self._bounds
-        if b[0] <= x <= b[2] and b[1] <= y <= b[3] and self.contains(x, y):
-            return 0.0
-        return self._edges.distance(x, y, limit)
-
-    def distances(self, xs: FloatArray, ys: FloatArray) -> FloatArray:
-        """d_Q at many points (vectorised): 0 inside, else the nearest edge."""
-        d = self._edges.distances(xs, ys)
-        d[rings_contain(self._xs, self._ys, xs, ys)] = 0.0
-        return d
-
-    def nearest(self, x: float, y: float) -> tuple[float, float, float]:
-        if self.contains(x, y):
-            return 0.0, x, y
-        d, qx, qy, _ = self._edges.nearest(x, y)
-        return d, qx, qy
 
     def condition_2(self, cx: float, cy: float, radius_m: float) -> bool:
         """Condition 2 with remark 1, literally: edge test points and vertex distances, per piece.
