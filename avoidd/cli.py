@@ -32,11 +32,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         result = simulate(sc)  # through shadow mapping when the scenario has `sensing`
         write_outputs(result, out, plot=not args.no_plot)
         s = result.summary()
-        status = "reached" if result.reached else "NOT reached"
-        if result.collided:
-            status += ", COLLISION"
         print(
-            f"{sc.name}: {status} in {s['time_s']:.2f} s, min clearance {s['min_clearance_m']:.1f} m, "
+            f"{sc.name}: {result.status} in {s['time_s']:.2f} s, min clearance {s['min_clearance_m']:.1f} m, "
             f"detour {s['detour_ratio']}, {s['speedup_x_real_time']}x real time -> {out}"
         )
         if not result.ok:

@@ -339,12 +339,10 @@ def run_sim(scenario: str, out: str, speedup: float, autopilot: str, vehicle_typ
         return EXIT_FAILED
     r = outcome.result
     s = r.summary()
-    status = "reached" if r.reached else "NOT reached"
-    if r.collided:
-        status += ", COLLISION"
     print(
-        f"{r.scenario.name} over MAVLink ({autopilot} {vehicle_type}, x{speedup:g}): {status} in {s['time_s']:.2f} s, "
-        f"min clearance {s['min_clearance_m']:.1f} m -> {outcome.out_dir} (+ {outcome.tlog_path.name})"
+        f"{r.scenario.name} over MAVLink ({autopilot} {vehicle_type}, x{speedup:g}): {r.status} "
+        f"in {s['time_s']:.2f} s, min clearance {s['min_clearance_m']:.1f} m "
+        f"-> {outcome.out_dir} (+ {outcome.tlog_path.name})"
     )
     return EXIT_OK if r.ok else EXIT_FAILED
 

@@ -61,6 +61,11 @@ class SimulationResult:
     def ok(self) -> bool:
         return self.reached and not self.collided
 
+    @property
+    def status(self) -> str:
+        """The outcome as the command line prints it: reached or NOT reached, and COLLISION if there was one."""
+        return ("reached" if self.reached else "NOT reached") + (", COLLISION" if self.collided else "")
+
     def max_maneuver_turn_rad(self) -> float:
         """The most the heading turned within one avoidance maneuver: past 2 pi it loitered on a circle."""
         tr = self.trajectory
