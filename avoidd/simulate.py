@@ -107,13 +107,9 @@ def path_clearance_m(world: KnownWorld, xs: np.ndarray, ys: np.ndarray) -> float
     for o in world.obstacles:
         b = o.bounds
         if all(math.isfinite(v) for v in b):
-            # Only samples that could beat the best so far need the exact distance.
-            margin = best if math.isfinite(best) else math.inf
-            near = (xs >= b[0] - margin) & (xs <= b[2] + margin) & (ys >= b[1] - margin) & (ys <= b[3] + margin)
+            # Only samples within `best` of the box can come nearer than the best so far.
+            near = (xs >= b[0] - best) & (xs <= b[2] + best) & (ys >= b[1] - best) & (ys <= b[3] + best)
             if not near.any():
-                gx = np.maximum(np.maximum(b[0] - xs, xs - b[2]), 0.0)
-                gy = np.maximum(np.maximum(b[1] - ys, ys - b[3]), 0.0)
-                best = min(best, float(np.min(np.hypot(gx, gy))))  # a lower bound, never above the truth
                 continue
             d = o.distances(xs[near], ys[near])
         else:
