@@ -43,3 +43,16 @@ def key_name(key: object) -> str:
     if isinstance(key, str) and key and key.isprintable() and not any(c.isspace() for c in key):
         return key
     return repr(key)
+
+
+def read_input_text(path: object, error: type[InputError] = InputError) -> str:
+    """The UTF-8 text of an input file, or `error` (one line naming the file) when it cannot be read."""
+    from pathlib import Path
+
+    source = str(path)
+    try:
+        return Path(source).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise error(source, "no such file") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise error(source, f"cannot be read: {e}") from None

@@ -16,7 +16,7 @@ from typing import Any
 
 import yaml
 
-from avoidd.errors import GeometryError, InputError, ScenarioError, key_name
+from avoidd.errors import GeometryError, InputError, ScenarioError, key_name, read_input_text
 from avoidd.frames import GeoOrigin
 from avoidd.geometry.obstacles import Circle, Obstacle, Polygon, Wall, spline_from_coefficients
 from avoidd.supervisor.guards import left_center, right_center
@@ -257,14 +257,8 @@ def validate_world(sc: Scenario, r: _Reader) -> None:
 
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario file; ScenarioError (one line, file and field named) if it is bad."""
-    p = Path(path)
     source = str(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ScenarioError(source, "no such file") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise ScenarioError(source, f"cannot be read: {e}") from None
+    text = read_input_text(path, ScenarioError)
     try:
         doc = yaml.safe_load(text)
     except yaml.YAMLError as e:

@@ -55,7 +55,7 @@ import shapely
 from shapely.geometry import LineString, box
 from shapely.geometry import Polygon as ShapelyPolygon
 
-from avoidd.errors import GeometryError, InputError
+from avoidd.errors import GeometryError, InputError, read_input_text
 from avoidd.frames import GeoOrigin
 from avoidd.geometry.obstacles import Circle, Obstacle, Polygon
 
@@ -327,12 +327,7 @@ def read_world_file(path: str | Path) -> GeoWorld:
     """Read a .geojson/.json or .plan file; InputError (one line: file, JSON path, problem) if it is bad."""
     p = Path(path)
     source = str(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise _fail(source, "no such file") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise _fail(source, f"cannot be read: {e}") from None
+    text = read_input_text(path)
     try:
         doc = json.loads(text)
     except json.JSONDecodeError as e:
