@@ -317,27 +317,39 @@ class FastView:
 
     def ring_over(self, b: tuple[float, float, float, float]) -> FloatArray | None:
         """The ring of F' over the wedges that box b meets (F' meets b only there); None if it cannot reach b."""
-        fan = self.fan
-        x, y = fan.x, fan.y
-        gap = math.hypot(max(b[0] - x, 0.0, x - b[2]), max(b[1] - y, 0.0, y - b[3]))
-        m = len(fan.rho_lo)
-        if gap == 0.0:
-            return fan.ring(0, m - 1)
-        if gap >= fan.reach:
-            return None
-        tc = math.atan2(0.5 * (b[1] + b[3]) - y, 0.5 * (b[0] + b[2]) - x)
-        rel = [(math.atan2(py - y, px - x) - tc + math.pi) % (2.0 * math.pi) - math.pi
-               for px in (b[0], b[2]) for py in (b[1], b[3])]
-        k0, k1 = fan.wedges_over(tc + min(rel), max(rel) - min(rel))
-        if k1 - k0 + 1 < m and fan.reach_over(k0, k1) <= gap:
-            return None
-        return fan.ring(k0, k1)
+        which, coords, _ = self.rings_over(np.array([b], dtype=float))
+        return coords if len(which) else None
 
     def free_over(self, b: tuple[float, float, float, float]) -> ShapelyPolygon | None:
         """`ring_over` as a polygon."""
         r = self.ring_over(b)
         return None if r is None else shapely.polygons(r)
 
+    def rings_over(self, b: FloatArray) -> tuple[np.ndarray, FloatArray, np.ndarray]:
+        """`ring_over` for every box (rows x0, y0, x1, y1) at once: the rows F' can reach, their rings, ring ids.
+
+        The ring of the j-th reached row is coords[ids == j].
+        """
+        fan = self.fan
+        x, y = fan.x, fan.y
+        m = len(fan.rho_lo)
+        gap = np.hypot(np.maximum(np.maximum(b[:, 0] - x, x - b[:, 2]), 0.0),
+                       np.maximum(np.maximum(b[:, 1] - y, y - b[:, 3]), 0.0))
+        tc = np.arctan2(0.5 * (b[:, 1] + b[:, 3]) - y, 0.5 * (b[:, 0] + b[:, 2]) - x)
+        cx, cy = b[:, [0, 2, 2, 0]], b[:, [1, 1, 3, 3]]
+        rel = (np.arctan2(cy - y, cx - x) - tc[:, None] + math.pi) % (2.0 * math.pi) - math.pi
+        lo, hi = rel.min(axis=1), rel.max(axis=1)
+        k0, k1 = fan.wedges_over_many(tc + lo, hi - lo)
+        inside = gap == 0.0
+        k0 = np.where(inside, 0, k0)
+        k1 = np.where(inside, m - 1, k1)
+        part = k1 - k0 + 1 < m
+        reach = np.full(len(b), fan.reach)
+        if part.any():
+            reach[part] = fan.reaches_over(k0[part], k1[part])
+        which = np.flatnonzero(inside | (gap < reach))
+        coords, ids = fan.rings(k0[which], k1[which])
+        return which, coords, ids
 
 def fast_view(model: SensorModel, x: float, y: float) -> FastView | None:
     """The observation from (x, y) by the visibility fan; None when x is in or on a sensed shape (then the reference).
@@ -445,29 +457,21 @@ def observe(model: SensorModel, prev: MapState, x: float, y: float) -> MapState:
                                    shapely.box(*np.array([v.boxes[i] for i in clip]).T))
         for i, g in zip(clip, cut.tolist(), strict=True):
             known[i] = g
-    todo, rings = [], []
-    for i, k in enumerate(known):
-        if k is None or isinstance(model.obstacles[i], Wall) or k.is_empty:
-            continue
-        ring = v.ring_over(k.bounds)
-        if ring is not None:
-            todo.append(i)
-            rings.append(ring)
+    todo = [i for i, k in enumerate(known)
+            if k is not None and not model.is_wall[i] and not k.is_empty]
     if todo:
-        # All carves in one vectorised pass: polygons, the intersects filter, differences, the keep rule.
-        lens = [len(r) for r in rings]
-        frees = shapely.polygons(shapely.linearrings(np.vstack(rings), indices=np.repeat(np.arange(len(rings)), lens)))
+        # All carves in one vectorised pass: the sub-fans, differences, the keep rule.
         ks = np.array([known[i] for i in todo], dtype=object)
-        meet = shapely.intersects(ks, frees)
-        idx = np.flatnonzero(meet)
-        if len(idx):
-            k1 = ks[idx]
-            k2 = shapely.difference(k1, frees[idx])
+        which, coords, ids = v.rings_over(shapely.bounds(ks))
+        if len(which):
+            k1 = ks[which]
+            frees = shapely.polygons(shapely.linearrings(coords, indices=ids))
+            k2 = shapely.difference(k1, frees)
             a1, a2 = shapely.area(k1), shapely.area(k2)
             grow = shapely.get_num_coordinates(k2) - shapely.get_num_coordinates(k1)
             keep = shapely.is_empty(k2) | (a1 - a2 > MIN_CARVE_SHARE * a1) | ((a1 - a2 > 0.0) & (grow <= 8))
             for j in np.flatnonzero(keep).tolist():
-                known[todo[int(idx[j])]] = k2[j]
+                known[todo[int(which[j])]] = k2[j]
     return MapState(tuple(known), prev.updates + 1)
 
 

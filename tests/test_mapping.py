@@ -162,3 +162,25 @@ def test_the_fast_update_matches_the_reference_in_what_it_learns(count: int) -> 
             assert (kf is None) == (kr is None) or obs[i].distance(x, y) > 2000.0
             if kf is not None:
                 assert kf.buffer(1e-6).contains(SPoly(obs[i].points))
+
+
+def test_the_sub_fans_of_many_boxes_at_once_are_each_boxs_own() -> None:
+    """FastView.rings_over (one vectorised pass) gives, per box, the ring ring_over gives for that box alone."""
+    import numpy as np
+
+    from avoidd.mapping import fast_view
+
+    obs = tuple(_star(3000.0 * math.cos(1.3 * i), 3000.0 * math.sin(1.3 * i), 300.0, 40, [0.2, 0.9, 0.5])
+                for i in range(5))
+    model = SensorModel(obs, 2500.0)
+    view = fast_view(model, 500.0, 100.0)
+    assert view is not None
+    boxes = np.array([SPoly(o.points).buffer(300.0).bounds for o in obs] + [(400.0, 0.0, 600.0, 200.0)])
+    which, coords, ids = view.rings_over(boxes)
+    for j, b in enumerate(boxes):
+        one = view.ring_over(tuple(b))
+        if j not in which:
+            assert one is None
+        else:
+            assert one is not None and np.array_equal(coords[ids == int(np.flatnonzero(which == j)[0])], one)
+    assert len(which) >= 2

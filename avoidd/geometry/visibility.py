@@ -79,25 +79,49 @@ class Fan:
           star-shaped ring has no other point): the ring only shrinks.
         Then repeated points are dropped.
         """
+        pts, _ = self.rings(np.array([k0]), np.array([k1]))
+        return pts
+
+    def rings(self, k0: np.ndarray, k1: np.ndarray) -> tuple[FloatArray, np.ndarray]:
+        """`ring(k0[j], k1[j])` for every j in one pass: all rings' points end to end, and per point its j."""
         m = len(self.rho_lo)
         pts_all, keep_all = self._points()
-        if k1 - k0 + 1 >= m:
-            pts = pts_all[keep_all]
-        else:
-            a, b = (2 * k0) % (2 * m), (2 * k1 + 2) % (2 * m)
-            if a < b:
-                idx = np.flatnonzero(keep_all[a:b]) + a
-            else:
-                idx = np.concatenate([np.flatnonzero(keep_all[a:]) + a, np.flatnonzero(keep_all[:b])])
-            # The sub-fan's own ends are kept: a merge across them is not this ring's.
-            ends = np.array([a, (b - 1) % (2 * m)])
-            if len(idx) == 0 or idx[0] != a:
-                idx = np.concatenate([ends[:1], idx])
-            if idx[-1] != ends[1]:
-                idx = np.concatenate([idx, ends[1:]])
-            pts = np.concatenate([[[self.x, self.y]], pts_all[idx]])
-        d = pts[1:] != pts[:-1]
-        return pts[np.concatenate([[True], d[:, 0] | d[:, 1]])]
+        k0, k1 = np.asarray(k0, dtype=np.int64), np.asarray(k1, dtype=np.int64)
+        full = k1 - k0 + 1 >= m
+        part = np.flatnonzero(~full)
+        # Partial rings: x, then the kept points among A_k0, B_k0, ..., B_k1 (positions a .. a + count - 1 mod 2m).
+        count = 2 * (k1[part] - k0[part] + 1)
+        start = np.cumsum(count) - count
+        own = np.repeat(np.arange(len(part)), count)
+        off = np.arange(int(count.sum())) - np.repeat(start, count)
+        pos = (np.repeat(2 * k0[part], count) + off) % (2 * m)
+        # The sub-fan's own ends are kept: a merge across them is not this ring's.
+        sel = keep_all[pos] | (off == 0) | (off == np.repeat(count - 1, count))
+        pos, own = pos[sel], own[sel]
+        first = np.searchsorted(own, np.arange(len(part)))  # where each ring's points begin (each has >= 2)
+        n_p = len(pos) + len(part)
+        coords = np.empty((n_p, 2))
+        at_x = first + np.arange(len(part))  # room for x before each ring's points
+        is_x = np.zeros(n_p, dtype=bool)
+        is_x[at_x] = True
+        coords[is_x] = (self.x, self.y)
+        coords[~is_x] = pts_all[pos]
+        ids = np.empty(n_p, dtype=np.int64)
+        ids[is_x] = part
+        ids[~is_x] = part[own]
+        full_ids = np.flatnonzero(full)
+        if len(full_ids):
+            fp = pts_all[keep_all]
+            coords = np.concatenate([coords, np.tile(fp, (len(full_ids), 1))])
+            ids = np.concatenate([ids, np.repeat(full_ids, len(fp))])
+        if len(coords) == 0:
+            return coords, ids
+        # Repeated points dropped (within a ring).
+        d = coords[1:] != coords[:-1]
+        new = np.concatenate([[True], (d[:, 0] | d[:, 1]) | (ids[1:] != ids[:-1])])
+        coords, ids = coords[new], ids[new]
+        order = np.argsort(ids, kind="stable")
+        return coords[order], ids[order]
 
     def _points(self) -> tuple[FloatArray, np.ndarray]:
         """A_k, B_k of every wedge, and which of them the whole ring keeps (cached: the fan is immutable)."""
@@ -134,23 +158,31 @@ class Fan:
 
     def reach_over(self, k0: int, k1: int) -> float:
         """The farthest the fan reaches over wedges k0..k1 (unwrapped, fewer than m)."""
+        return float(self.reaches_over(np.array([k0]), np.array([k1]))[0])
+
+    def reaches_over(self, k0: np.ndarray, k1: np.ndarray) -> FloatArray:
+        """`reach_over(k0[j], k1[j])` for every j (each range fewer than m wedges)."""
         m = len(self.rho_lo)
-        a, b = k0 % m, k1 % m
-        if a <= b:
-            return max(float(self.rho_lo[a:b + 1].max()), float(self.rho_hi[a:b + 1].max()))
-        return max(float(self.rho_lo[a:].max()), float(self.rho_hi[a:].max()),
-                   float(self.rho_lo[:b + 1].max()), float(self.rho_hi[:b + 1].max()))
+        r = np.maximum(self.rho_lo, self.rho_hi)
+        s = np.asarray(k0, dtype=np.int64) % m
+        e = s + (np.asarray(k1, dtype=np.int64) - np.asarray(k0, dtype=np.int64))  # < s + m - 1 < 2m - 1
+        idx = np.empty(2 * len(s), dtype=np.int64)
+        idx[0::2], idx[1::2] = s, e + 1
+        return np.maximum.reduceat(np.concatenate([r, r]), idx)[0::2] if len(s) else np.zeros(0)
 
     def wedges_over(self, lo: float, width: float) -> tuple[int, int]:
         """Unwrapped wedge indices k0 <= k1 covering directions [lo, lo + width], one wedge to spare each side."""
+        k0, k1 = self.wedges_over_many(np.array([lo]), np.array([width]))
+        return int(k0[0]), int(k1[0])
+
+    def wedges_over_many(self, lo: FloatArray, width: FloatArray) -> tuple[np.ndarray, np.ndarray]:
+        """`wedges_over(lo[j], width[j])` for every j."""
         m = len(self.rho_lo)
-        lo_w = (lo + math.pi) % (2.0 * math.pi) - math.pi
-        k0 = int(np.searchsorted(self.theta[:m], lo_w, side="right")) - 1
+        lo_w = (np.asarray(lo) + math.pi) % (2.0 * math.pi) - math.pi
+        k0 = np.searchsorted(self.theta[:m], lo_w, side="right") - 1
         hi = lo_w + width
-        if hi < self.theta[m]:
-            k1 = int(np.searchsorted(self.theta, hi, side="right")) - 1
-        else:
-            k1 = m + int(np.searchsorted(self.theta[:m], hi - 2.0 * math.pi, side="right")) - 1
+        k1 = np.where(hi < self.theta[m], np.searchsorted(self.theta, hi, side="right") - 1,
+                      m + np.searchsorted(self.theta[:m], hi - 2.0 * math.pi, side="right") - 1)
         return k0 - 1, k1 + 1
 
 
