@@ -78,6 +78,7 @@ RANGE_POLYGON_SIDES = 64
 VIEW_MIN_RAYS = RANGE_POLYGON_SIDES  # uniform rays of the fan besides the vertices': B's directions
 SPLINE_QUAD_SEGS = 4
 MIN_CARVE_SHARE = 0.01  # an update that adds vertices must remove at least this share of the area
+REPUBLISH_SHARE = 0.001  # ShadowMapping republishes an approximation once it lost this share of the published area
 
 
 def spline_outer_polygon(s: Spline) -> ShapelyPolygon:
@@ -130,8 +131,8 @@ class KnownPolygon(RingMeasures):
     _bounds: tuple[float, float, float, float] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        xs = np.array([p[0] for p in self.points], dtype=float)
-        ys = np.array([p[1] for p in self.points], dtype=float)
+        xy = np.array(self.points, dtype=float).reshape(-1, 2)
+        xs, ys = xy[:, 0].copy(), xy[:, 1].copy()
         if signed_area(xs, ys) < 0.0:
             xs, ys = xs[::-1].copy(), ys[::-1].copy()
             object.__setattr__(self, "points", tuple(zip(xs.tolist(), ys.tolist(), strict=True)))
@@ -157,7 +158,8 @@ def known_parts(index: int, g: BaseGeometry) -> tuple[KnownPolygon, ...]:
     out = []
     for part in getattr(g, "geoms", [g]):
         if isinstance(part, ShapelyPolygon) and not part.is_empty and part.area > 0.0:
-            out.append(KnownPolygon(tuple(part.exterior.coords)[:-1], index))
+            xy = shapely.get_coordinates(part.exterior)[:-1]
+            out.append(KnownPolygon(tuple(map(tuple, xy.tolist())), index))
     return tuple(out)
 
 
@@ -480,7 +482,11 @@ class ShadowMapping:
 
     The only mutable object of the model: it holds the latest MapState and the
     KnownWorld built from it, and rebuilds the supervisor's parts only for
-    obstacles whose approximation changed.
+    obstacles whose approximation lost at least REPUBLISH_SHARE of the area
+    last published for it: the published one contains the current one
+    (Obst_i only shrinks), so the supervisor still avoids a superset of the
+    real obstacle, and a sliver carved off does not cost a new KnownWorld
+    (and the supervisor's forgotten neighbourhood) at every update.
     """
 
     def __init__(self, obstacles: tuple[Obstacle, ...], range_m: float, period_s: float = 0.2,
@@ -490,6 +496,7 @@ class ShadowMapping:
         self.cell_m = cell_m
         self.state = MapState(tuple(None for _ in obstacles))
         self._parts: dict[int, tuple[Obstacle, ...]] = {}
+        self._published_m2: dict[int, float] = {}
         self._next_s = 0.0
 
     def _world(self, prev: MapState | None) -> KnownWorld | None:
@@ -498,7 +505,10 @@ class ShadowMapping:
             if k is None or (prev is not None and prev.known[i] is k):
                 continue
             o = self.model.obstacles[i]
+            if i in self._parts and not isinstance(o, Wall) and k.area >= (1 - REPUBLISH_SHARE) * self._published_m2[i]:
+                continue  # the published superset stands: it contains k (knowledge only shrinks), so the obstacle
             self._parts[i] = (o,) if isinstance(o, Wall) else known_parts(i, k)
+            self._published_m2[i] = 0.0 if isinstance(o, Wall) else k.area
             changed = True
         if prev is not None and not changed:
             return None
