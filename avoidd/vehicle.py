@@ -22,7 +22,7 @@ command takes effect.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 from typing import NamedTuple
 
 from avoidd.errors import InputError
@@ -130,7 +130,7 @@ def predict(
     for t_eff, omega in pending:
         if t_eff > t1_s:
             break
-        if t_eff > t:
+        if t_eff > t and omega != active_rad_s:  # an unchanged rate flies on along the same arc
             state = arc(state, active_rad_s, t_eff - t, speed_m_s)
             t = t_eff
         active_rad_s = omega
@@ -139,20 +139,20 @@ def predict(
     return state
 
 
-@dataclass(frozen=True, slots=True)
-class DelayLine:
+class DelayLine(NamedTuple):
     """The commands issued but not yet in effect: omega(t) = omega_cmd(t - T_d).
 
     `active_rad_s` is the turn rate in effect now; `pending` holds
-    (effect_time_s, omega_rad_s) pairs in time order.
+    (effect_time_s, omega_rad_s) pairs in time order. A named tuple (immutable,
+    and built every tick, where a tuple is several times cheaper than a dataclass).
     """
 
     active_rad_s: float = 0.0
-    pending: tuple[tuple[float, float], ...] = field(default_factory=tuple)
+    pending: tuple[tuple[float, float], ...] = ()
 
     def issue(self, now_s: float, omega_rad_s: float, delay_s: float) -> DelayLine:
         """The line after a command issued at `now_s`, effective at now + T_d."""
-        return replace(self, pending=self.pending + ((now_s + delay_s, omega_rad_s),))
+        return DelayLine(self.active_rad_s, self.pending + ((now_s + delay_s, omega_rad_s),))
 
     def at(self, t_s: float) -> DelayLine:
         """The line at time t: the commands in effect by then folded into the active one."""

@@ -8,7 +8,6 @@ before it flies and reaches the target with no collision against those obstacles
 from __future__ import annotations
 
 import asyncio
-from dataclasses import replace
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -145,7 +144,7 @@ def test_a_changed_fence_is_swapped_into_the_running_supervisor() -> None:
     fw = svc.fence
     assert fw is not None and svc.conn.origin is not None
     svc.controller = c = Controller(svc.cfg, svc.world, svc.cfg.limits())
-    c.memory = replace(c.memory, hood_center=(1.0, 2.0))  # a cached neighbourhood of the old world
+    c.memory = c.memory._replace(hood_center=(1.0, 2.0))  # a cached neighbourhood of the old world
 
     def download(t: float, items: list[MissionItem]) -> None:
         fw.download.poll(t)
@@ -156,7 +155,7 @@ def test_a_changed_fence_is_swapped_into_the_running_supervisor() -> None:
     download(0.0, [item(0, CIRCLE_EXCLUSION, 20.0, 200.0, 0.0)])
     assert len(c.supervisor.world.obstacles) == 1 and c.memory.hood_center is None
     assert c.world is c.supervisor.world is svc.world
-    c.memory = replace(c.memory, hood_center=(1.0, 2.0))
+    c.memory = c.memory._replace(hood_center=(1.0, 2.0))
     download(30.0, [item(0, CIRCLE_EXCLUSION, 20.0, 200.0, 0.0)])  # the same fence: nothing swapped
     assert c.memory.hood_center == (1.0, 2.0)
     download(60.0, [item(0, CIRCLE_EXCLUSION, 20.0, 200.0, 0.0), item(1, CIRCLE_EXCLUSION, 20.0, 400.0, 0.0)])

@@ -164,3 +164,42 @@ def test_a_pending_command_is_accounted_for() -> None:
     mem = sup.initial_state()
     mem, d0 = sup.step(mem, VehicleState(0.0, 0.0, 0.0), 0.0)
     assert d0.effect_state.x_m == pytest.approx(THESIS.speed_m_s * THESIS.delay_s)
+
+
+@pytest.mark.parametrize("lim", [THESIS, COPTER], ids=["aircraft", "copter"])
+@pytest.mark.parametrize("shape", ["circle", "square", "spline_disc"])
+@pytest.mark.parametrize("gap_rc", [8.0, 15.0])
+def test_an_obstacle_first_seen_beyond_the_neighbourhood_is_avoided(shape: str, lim, gap_rc: float) -> None:  # type: ignore[no-untyped-def]
+    """Starting farther than the cached neighbourhood reaches: no memo may call the way clear for good."""
+    sc = head_on(shapes(lim.turn_radius_m)[shape], lim, gap_rc=gap_rc)
+    result = simulate(sc)
+    assert result.reached, result.summary()
+    assert assert_no_collision(sc, result.trajectory) > 0.0
+    assert any(m.avoiding for m in result.trajectory.mode)
+
+
+def _closed_loop(sc, forget: bool):  # type: ignore[no-untyped-def]
+    """(event, mode, command) per tick, flying the effect state; `forget` drops every memo each tick."""
+    sup = Supervisor(sc.world(), sc.limits, sc.target)
+    mem = sup.initial_state()
+    state = sc.start
+    out = []
+    for k in range(int(60.0 * sc.limits.turn_radius_m / sc.limits.speed_m_s / sc.limits.step_s)):
+        if forget:
+            mem = Supervisor.forget_neighbourhood(mem)
+        mem, d = sup.step(mem, state, k * sc.limits.step_s)
+        out.append((d.event, d.mode, d.omega_cmd_rad_s))
+        state = d.effect_state
+    return out
+
+
+@pytest.mark.parametrize("lim", [THESIS, COPTER], ids=["aircraft", "copter"])
+@pytest.mark.parametrize("shape", ["circle", "star", "u_facing", "spline_disc", "open_curve"])
+def test_the_lipschitz_memos_decide_as_fresh_measurements_would(shape: str, lim) -> None:  # type: ignore[no-untyped-def]
+    """Every memo (clearances, near and free discs, the neighbourhood) only saves work: the same decisions."""
+    sc = head_on(shapes(lim.turn_radius_m)[shape], lim, gap_rc=6.0)
+    kept, fresh = _closed_loop(sc, False), _closed_loop(sc, True)
+    assert [e for e, _, _ in kept] == [e for e, _, _ in fresh]
+    assert [m for _, m, _ in kept] == [m for _, m, _ in fresh]
+    assert [c for _, _, c in kept] == pytest.approx([c for _, _, c in fresh], abs=1e-12)
+    assert any(m.avoiding for _, m, _ in kept)

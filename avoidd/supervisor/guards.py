@@ -55,12 +55,20 @@ def clearance(world: KnownWorld, idx: Sequence[int], cx: float, cy: float, radiu
 
 
 def collision_risk(
-    world: KnownWorld, idx: Sequence[int], state: VehicleState, turn_radius_m: float, reach_m: float
-) -> float:
+    world: KnownWorld,
+    idx: Sequence[int],
+    state: VehicleState,
+    turn_radius_m: float,
+    reach_m: float,
+    beyond_m: float = 0.0,
+) -> tuple[float, float]:
     """Condition C: heading towards an obstacle within 4 r_c (eq. 5.2), or any obstacle within reach.
 
-    Returns the distance of an obstacle that makes C hold (at most `reach_m`
-    when one is within reach), or infinity when C does not hold.
+    Returns (risk, free): `risk` is the distance of an obstacle that makes C
+    hold (at most `reach_m` when one is within reach), or infinity when C does
+    not hold; `free` is a distance within which `idx` has no obstacle, exact
+    up to 4 r_c + `beyond_m` (what lets the caller skip the next tests while
+    the vehicle stays well inside that free disc).
 
     Definition 26 alone looks only ahead. In discrete time a vehicle flying
     beside an obstacle (not towards it) can turn into it within a tick, so C
@@ -70,18 +78,23 @@ def collision_risk(
     are viable whatever the heading, so skipping the test there is safe.
     """
     look = 4.0 * turn_radius_m
+    cutoff = look + beyond_m
     heading_at = math.inf
+    free = cutoff
     x, y = state.x_m, state.y_m
     ch, sh = math.cos(state.heading_rad), math.sin(state.heading_rad)
     obstacles = world.obstacles
+    bounds_of = world.bounds_of
     for i in idx:
-        if bbox_distance(world.bounds_of(i), x, y) > look:
+        if bbox_distance(bounds_of(i), x, y) > cutoff:
             continue
-        d = obstacles[i].distance(x, y, look)
+        d = obstacles[i].distance(x, y, cutoff)
         if d <= reach_m:
-            return d
+            return d, 0.0
+        if d < free:
+            free = d
         if d <= look:
             _, qx, qy = obstacles[i].nearest(x, y)
             if (qx - x) * ch + (qy - y) * sh > 0.0:  # theta^T R > 0: moving towards it
                 heading_at = d
-    return heading_at
+    return heading_at, free

@@ -44,10 +44,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import NamedTuple
 
 from avoidd.supervisor.guards import NO_OBSTACLE_M, center, clearance, collision_risk
 from avoidd.supervisor.mission import bearing_rad, point_and_go
-from avoidd.supervisor.modes import Event, Mode, next_mode
+from avoidd.supervisor.modes import TRANSITIONS, Event, Mode
 from avoidd.vehicle import DelayLine, VehicleLimits, VehicleState, arc, predict, wrap_angle
 from avoidd.world import KnownWorld, bbox_distance
 
@@ -55,26 +56,41 @@ SKIRT_STEPS = 6  # at most this many trial rates per tick when skirting an obsta
 # A maneuver counts as viable when its clearance exceeds this (not merely 0), so that a
 # full turn, which keeps the same circle up to rounding, stays viable after rounding too.
 VIABLE_M = 1e-6
+# Clearances are measured exactly up to this many r_c, so that one measurement answers the
+# guards for as many ticks as the vehicle takes to use that margin up (the Lipschitz memo).
+MEMO_HORIZON_RC = 0.25
+# While skirting, the command moves towards the mission's by at most this share of omega_max
+# per tick (see Supervisor._skirt).
+SKIRT_SLEW = 0.125
+_AVOIDING = frozenset((Mode.AVOID_LEFT, Mode.AVOID_RIGHT))
 
 
-@dataclass(frozen=True, slots=True)
-class SupervisorState:
-    """What the supervisor remembers between ticks."""
+class SupervisorState(NamedTuple):
+    """What the supervisor remembers between ticks (a named tuple: immutable, and built every tick)."""
 
     mode: Mode = Mode.STANDBY
-    line: DelayLine = field(default_factory=DelayLine)
+    line: DelayLine = DelayLine()
     hood_center: tuple[float, float] | None = None
+    # The obstacles near hood_center (for the rollout), and those of them that can matter to
+    # this tick's guards from any effect state within r_c of it.
     hood: tuple[int, ...] = ()
+    local: tuple[int, ...] = ()
     next_release_check_s: float = -math.inf
     degraded_ticks: int = 0
-    # Last exact left and right clearances and the maneuver centres they were measured at.
-    memo: tuple[float, float, float, float, float, float] | None = None
+    # The last exact (or, above the memo horizon, lower-bound) clearances of the left and the
+    # right maneuver under the mission command, each with the centre it was measured at.
+    memo_left: tuple[float, float, float] | None = None
+    memo_right: tuple[float, float, float] | None = None
     # An obstacle within reach, seen from where: (its distance, x, y).
     near_memo: tuple[float, float, float] | None = None
+    # No obstacle within this distance of (x, y): (distance, x, y).
+    far_memo: tuple[float, float, float] | None = None
+    # The bracket the last skirt settled on (a viable turn rate, one not viable beside it), where
+    # the next one starts looking.
+    skirt: tuple[float, float] | None = None
 
 
-@dataclass(frozen=True, slots=True)
-class Decision:
+class Decision(NamedTuple):
     """One tick's output: the turn-rate command, the mode it leaves the automaton in, and why."""
 
     omega_cmd_rad_s: float
@@ -112,6 +128,7 @@ class Supervisor:
         lim = self.limits
         rc = lim.turn_radius_m
         release = lim.tolerance_m if self.release_margin_m is None else self.release_margin_m
+        look = 4.0 * rc + 4.0 * lim.speed_m_s * (lim.delay_s + lim.step_s)
         object.__setattr__(
             self,
             "_k",
@@ -122,8 +139,11 @@ class Supervisor:
                 release=release,
                 hysteresis=lim.speed_m_s * lim.step_s if self.hysteresis_m is None else self.hysteresis_m,
                 horizon=release + 4.0 * lim.speed_m_s * lim.step_s,
-                look=4.0 * rc + 4.0 * lim.speed_m_s * (lim.delay_s + lim.step_s),
-                hood_radius=5.0 * rc + 2.0 * rc + lim.tolerance_m + lim.speed_m_s * (lim.delay_s + 2.0 * lim.step_s),
+                look=look,
+                hood_radius=max(
+                    7.0 * rc + lim.tolerance_m + lim.speed_m_s * (lim.delay_s + 2.0 * lim.step_s), look + rc
+                ),
+                memo_horizon=max(release + 4.0 * lim.speed_m_s * lim.step_s, MEMO_HORIZON_RC * rc),
             ),
         )
 
@@ -146,96 +166,144 @@ class Supervisor:
 
     @staticmethod
     def forget_neighbourhood(s: SupervisorState) -> SupervisorState:
-        """Memory without the cached neighbourhood (its indices refer to the old world)."""
-        return replace(s, hood_center=None, hood=(), memo=None, near_memo=None)
+        """Memory without the cached neighbourhood and measurements (they refer to the old world)."""
+        return s._replace(
+            hood_center=None, hood=(), local=(), memo_left=None, memo_right=None, near_memo=None, far_memo=None
+        )
 
     def side_clearance(self, state: VehicleState, side: int, hood: tuple[int, ...], horizon_m: float) -> float:
         """Clearance of the left (+1) or right (-1) maneuver from `state` (> 0: viable)."""
         cx, cy = center(state, self._k.rc, side)
         return clearance(self.world, hood, cx, cy, self._k.radius, horizon_m)
 
+    def _bounded(
+        self,
+        memo: tuple[float, float, float] | None,
+        cx: float,
+        cy: float,
+        local: tuple[int, ...],
+        thresholds: tuple[float, ...],
+    ) -> tuple[float, tuple[float, float, float]]:
+        """The clearance of the maneuver centred at (cx, cy), or a bound on it that compares alike.
+
+        A clearance is 1-Lipschitz in the centre: measured c at C0 (exact below
+        the memo horizon H, at least H above it), it lies in
+        [c - |C - C0|, c + |C - C0|] at C (no upper bound when c >= H). When no
+        threshold falls inside that interval, the lower end compares with every
+        threshold as the exact value would, and nothing is measured (nothing is
+        assumed about how the state moved between ticks). Returns (value, memo).
+        """
+        if memo is not None:
+            c0, x0, y0 = memo
+            d = math.hypot(cx - x0, cy - y0)
+            lo = c0 - d
+            hi = c0 + d if c0 < self._k.memo_horizon else math.inf
+            for thr in thresholds:
+                if lo <= thr < hi:
+                    break
+            else:
+                return lo, memo
+        h = self._k.memo_horizon
+        c = clearance(self.world, local, cx, cy, self._k.radius, h)
+        return c, (c if c < h else h, cx, cy)
+
     def step(self, s: SupervisorState, measured: VehicleState, t_s: float) -> tuple[SupervisorState, Decision]:
         """One tick: (memory, state measured at t) -> (memory, decision with omega_cmd and mode)."""
         lim = self.limits
         k = self._k
-        tau, speed = lim.step_s, lim.speed_m_s
+        tau, speed, delay = lim.step_s, lim.speed_m_s, lim.delay_s
         line = s.line.at(t_s)
-        eff = predict(measured, line.active_rad_s, line.pending, t_s, t_s + lim.delay_s, speed)
-        hood_center, hood = s.hood_center, s.hood
-        if hood_center is None or math.hypot(eff.x_m - hood_center[0], eff.y_m - hood_center[1]) > k.rc:
-            hood_center, hood = (eff.x_m, eff.y_m), self.world.near(eff.x_m, eff.y_m, k.hood_radius)
-        # This tick's obstacles: those within 4 r_c (condition C's range, which covers every
-        # maneuver circle from here); the cached neighbourhood is kept for the rollout.
-        bounds_of = self.world.bounds_of
-        local = tuple(i for i in hood if bbox_distance(bounds_of(i), eff.x_m, eff.y_m) <= k.look)
+        last_cmd = line.pending[-1][1] if line.pending else line.active_rad_s
+        eff = predict(measured, line.active_rad_s, line.pending, t_s, t_s + delay, speed)
+        ex, ey = eff.x_m, eff.y_m
+        hood_center, hood, local = s.hood_center, s.hood, s.local
+        if hood_center is None or math.hypot(ex - hood_center[0], ey - hood_center[1]) > k.rc:
+            hood_center, hood = (ex, ey), self.world.near(ex, ey, k.hood_radius)
+            # The obstacles that can matter to this tick's guards (condition C looks 4 r_c far,
+            # which covers every maneuver circle from here) from any effect state within r_c of
+            # the neighbourhood's centre; the whole neighbourhood is kept for the rollout.
+            bounds_of = self.world.bounds_of
+            local = tuple(i for i in hood if bbox_distance(bounds_of(i), ex, ey) <= k.look + k.rc)
         u_m = point_and_go(eff, self.target, lim, self.arrival_radius_m)
         horizon = k.horizon
         next_check = s.next_release_check_s
         degraded = False
         mode = s.mode
-        memo = None if mode.avoiding else s.memo
-        near: tuple[float, float, float] | None = s.near_memo
+        avoiding = mode in _AVOIDING
+        memo_l, memo_r = s.memo_left, s.memo_right
+        near, far = s.near_memo, s.far_memo
+        skirt: tuple[float, float] | None = None
+        plus: VehicleState | None = None
+        lxy = rxy = (0.0, 0.0)
 
         released = False
-        if mode.avoiding:
+        if avoiding:
             side = 1 if mode is Mode.AVOID_LEFT else -1
             plus = arc(eff, u_m, tau, speed)
-            c_m = self.side_clearance(plus, side, local, horizon)
+            lxy, rxy = center(plus, k.rc, 1), center(plus, k.rc, -1)
+            checking = t_s >= next_check
+            thr = (VIABLE_M, k.release) if checking else (VIABLE_M,)
+            if side > 0:
+                c_m, memo_l = self._bounded(memo_l, lxy[0], lxy[1], local, thr)
+            else:
+                c_m, memo_r = self._bounded(memo_r, rxy[0], rxy[1], local, thr)
             event = Event.HOLD
             if c_m > VIABLE_M:
                 cmd, clr = u_m, c_m
-                if c_m > k.release and t_s >= next_check:
+                if c_m > k.release and checking:
                     if self._rollout_clear(plus, side, hood):
                         released = True  # the maneuver ends: the guards below say where to
-                        memo = None
                     else:
                         next_check = t_s + self.release_check_period_s
             else:
-                c_o = self.side_clearance(plus, -side, local, horizon)
+                thr = (VIABLE_M + k.hysteresis,)
+                if side > 0:
+                    c_o, memo_r = self._bounded(memo_r, rxy[0], rxy[1], local, thr)
+                else:
+                    c_o, memo_l = self._bounded(memo_l, lxy[0], lxy[1], local, thr)
                 if c_o > VIABLE_M + k.hysteresis:
                     # The mission keeps the other maneuver viable, not this one: hand over to it
                     # rather than hold a circle beside the obstacle (which can orbit for ever).
                     event = Event.AVOID_RIGHT if side > 0 else Event.AVOID_LEFT
                     cmd, clr = u_m, c_o
                 else:
-                    cmd, clr = self._skirt(eff, u_m, c_m, side, local, horizon)
+                    cmd, clr, bad = self._skirt(eff, u_m, c_m, side, local, horizon, s.skirt, last_cmd)
+                    skirt = (cmd, bad)
                     degraded = clr <= 0.0
-        if released or not mode.avoiding:
-            # A distance d measured from (x0, y0) is at most d + |P - (x0, y0)| from P now.
-            near = s.near_memo
-            if near is not None and near[0] + math.hypot(eff.x_m - near[1], eff.y_m - near[2]) <= k.reach:
+        if released or not avoiding:
+            # Condition C. A distance d measured from (x0, y0) is at most d + |P - (x0, y0)| and
+            # at least d - |P - (x0, y0)| from P now: within reach it stays a risk, and while the
+            # vehicle stays well inside a free disc there is none.
+            if near is not None and near[0] + math.hypot(ex - near[1], ey - near[2]) <= k.reach:
                 risk = True
+            elif far is not None and far[0] - math.hypot(ex - far[1], ey - far[2]) > k.look:
+                risk = False
             else:
-                near = None
-                d_near = collision_risk(self.world, local, eff, k.rc, k.reach) if local else math.inf
+                near = far = None
+                # `local` holds every obstacle within look + r_c of the neighbourhood's centre, so
+                # every one within `complete` of the vehicle: no farther can a free disc be known.
+                complete = k.look + k.rc - math.hypot(ex - hood_center[0], ey - hood_center[1])
+                if local:
+                    beyond = max(complete - 4.0 * k.rc, 0.0)
+                    d_near, free = collision_risk(self.world, local, eff, k.rc, k.reach, beyond)
+                    free = min(free, complete)
+                else:
+                    d_near, free = math.inf, complete
                 risk = d_near < math.inf
                 if d_near <= k.reach:
-                    near = (d_near, eff.x_m, eff.y_m)
+                    near = (d_near, ex, ey)
+                elif not risk:
+                    far = (free, ex, ey)
             if not risk:
                 event, cmd, clr = Event.NO_RISK, u_m, NO_OBSTACLE_M
             else:
-                plus = arc(eff, u_m, tau, speed)
-                # A clearance is 1-Lipschitz in the maneuver centre: measured c at centre C0, it is
-                # at least c - |C - C0| at C. While that bound keeps both maneuvers clear of any
-                # threshold, nothing needs measuring (and nothing is assumed about how the
-                # measured state moved between ticks).
-                lxy = center(plus, k.rc, 1)
-                rxy = center(plus, k.rc, -1)
-                low_l = low_r = -math.inf
-                if memo is not None and not released:
-                    low_l = memo[0] - math.hypot(lxy[0] - memo[2], lxy[1] - memo[3])
-                    low_r = memo[1] - math.hypot(rxy[0] - memo[4], rxy[1] - memo[5])
-                if low_l > k.hysteresis:
-                    cl, ml = low_l, (memo[0], memo[2], memo[3]) if memo else (0.0, 0.0, 0.0)
-                else:
-                    cl = clearance(self.world, local, lxy[0], lxy[1], k.radius, horizon)
-                    ml = (min(cl, horizon), lxy[0], lxy[1])
-                if low_r > k.hysteresis:
-                    cr, mr = low_r, (memo[1], memo[4], memo[5]) if memo else (0.0, 0.0, 0.0)
-                else:
-                    cr = clearance(self.world, local, rxy[0], rxy[1], k.radius, horizon)
-                    mr = (min(cr, horizon), rxy[0], rxy[1])
-                memo = (ml[0], mr[0], ml[1], ml[2], mr[1], mr[2])
+                if plus is None:
+                    plus = arc(eff, u_m, tau, speed)
+                    lxy, rxy = center(plus, k.rc, 1), center(plus, k.rc, -1)
+                thr_l = (VIABLE_M, k.hysteresis) if mode is Mode.FAIL_LEFT else (VIABLE_M,)
+                thr_r = (VIABLE_M, k.hysteresis) if mode is Mode.FAIL_RIGHT else (VIABLE_M,)
+                cl, memo_l = self._bounded(memo_l, lxy[0], lxy[1], local, thr_l)
+                cr, memo_r = self._bounded(memo_r, rxy[0], rxy[1], local, thr_r)
                 if cl > VIABLE_M or cr > VIABLE_M:
                     lfail = cl <= VIABLE_M or (mode is Mode.FAIL_LEFT and cl <= k.hysteresis)
                     rfail = cr <= VIABLE_M or (mode is Mode.FAIL_RIGHT and cr <= k.hysteresis)
@@ -254,32 +322,57 @@ class Supervisor:
                     side = 1 if el >= er else -1
                     degraded = max(el, er) <= 0.0
                     event = Event.AVOID_LEFT if side > 0 else Event.AVOID_RIGHT
-                    cmd, clr = self._skirt(eff, u_m, cl if side > 0 else cr, side, local, horizon)
+                    cmd, clr, bad = self._skirt(eff, u_m, cl if side > 0 else cr, side, local, horizon, None, last_cmd)
+                    skirt = (cmd, bad)
 
-        new_mode = next_mode(mode, event)
+        new_mode = TRANSITIONS[mode][event]
         s = SupervisorState(
             new_mode,
-            DelayLine(line.active_rad_s, line.pending + ((t_s + lim.delay_s, cmd),)),
+            DelayLine(line.active_rad_s, line.pending + ((t_s + delay, cmd),)),
             hood_center,
             hood,
+            local,
             next_check,
             s.degraded_ticks + 1 if degraded else s.degraded_ticks,
-            memo if not new_mode.avoiding else None,
+            memo_l,
+            memo_r,
             near,
+            far,
+            skirt,
         )
         return s, Decision(cmd, new_mode, event, u_m, eff, clr, degraded)
 
     def _skirt(
-        self, eff: VehicleState, u_m: float, u_m_c: float, side: int, hood: tuple[int, ...], horizon_m: float
-    ) -> tuple[float, float]:
-        """The turn rate closest to the mission's that keeps the `side` maneuver viable, and its clearance.
+        self,
+        eff: VehicleState,
+        u_m: float,
+        u_m_c: float,
+        side: int,
+        hood: tuple[int, ...],
+        horizon_m: float,
+        last: tuple[float, float] | None,
+        prev_cmd_rad_s: float,
+    ) -> tuple[float, float, float]:
+        """The turn rate closest to the mission's that keeps the `side` maneuver viable, its clearance, and
+        the rate (not viable) that brackets it on the mission's side.
 
-        `u_m_c` is the clearance the mission's own rate leaves (not viable). The
-        full turn omega = side * omega_max keeps x+ on the maneuver circle of
-        x_e, so it is viable whenever that maneuver is. Between the two, the
-        boundary is found by regula falsi (Illinois variant, the clearance is
-        smooth in omega) to within 1/64 of the rate range; only a rate that
-        was tested viable is ever returned.
+        `u_m_c` is (at most) the clearance the mission's own rate leaves (not
+        viable). The full turn omega = side * omega_max keeps x+ on the
+        maneuver circle of x_e, so it is viable whenever that maneuver is.
+        Between the two, the boundary is found by regula falsi (Illinois
+        variant, the clearance is smooth in omega) to within 1/32 of omega_max.
+        It moves little from tick to tick, so the search starts from the
+        bracket the last tick settled on (`last`: viable rate, rate not viable):
+        when both ends still test so, that is the answer, in two measurements.
+
+        Slew: the command moves towards the mission's by at most SKIRT_SLEW
+        omega_max per tick from the last one issued (`prev_cmd_rad_s`); towards
+        the full turn it moves as far as viability needs. Without it, the
+        delay makes the boundary alternate from tick to tick (a command that
+        advances the maneuver centre far leaves the next tick little room, and
+        the reverse), and the greedy command chatters between left and right. Only a rate
+        that was tested viable is ever returned (or the full turn, degraded,
+        when nothing is).
         """
         lim = self.limits
         tau, speed = lim.step_s, lim.speed_m_s
@@ -289,12 +382,51 @@ class Supervisor:
         reach = self._k.radius + horizon_m + 2.0 * speed * tau
         bounds_of = self.world.bounds_of
         hood = tuple(i for i in hood if bbox_distance(bounds_of(i), cx, cy) <= reach)
-        good = side * lim.max_turn_rate_rad_s
-        good_c = self.side_clearance(arc(eff, good, tau, speed), side, hood, horizon_m)
-        bad, bad_c = u_m, u_m_c
+        full = side * lim.max_turn_rate_rad_s
         tol = lim.max_turn_rate_rad_s / 32.0
+        toward = -side  # the direction from the full turn towards the mission's rate
+
+        def viable_at(w: float) -> float:
+            return self.side_clearance(arc(eff, w, tau, speed), side, hood, horizon_m)
+
+        bad, bad_c = u_m, u_m_c
+        # The slew limit: the command goes no farther towards the mission than `cap`.
+        cap = prev_cmd_rad_s + toward * SKIRT_SLEW * lim.max_turn_rate_rad_s
+        capped = (u_m - cap) * toward > 0.0
+        if capped and (cap - full) * toward < 0.0:
+            cap = full
+        near_end = cap if capped else u_m
+        good: float | None = None
+        good_c = 0.0
+        if last is not None and (near_end - last[1]) * toward > 0.0 and (last[1] - full) * toward > 0.0:
+            # The last bracket as hints: its bad end first; when that still fails, its good end.
+            g0, b0 = last
+            c = viable_at(b0)
+            if c <= VIABLE_M:
+                bad, bad_c = b0, c
+                if (b0 - g0) * toward > 0.0 and (g0 - full) * toward >= 0.0:
+                    c = viable_at(g0)
+                    if c > VIABLE_M:
+                        good, good_c = g0, c
+                    else:
+                        bad, bad_c = g0, c
+            else:
+                good, good_c = b0, c
+                if capped:
+                    c = viable_at(cap)
+                    if c > VIABLE_M:
+                        return cap, c, cap + toward * tol
+                    bad, bad_c = cap, c
+        elif capped:
+            c = viable_at(cap)
+            if c > VIABLE_M:
+                return cap, c, cap + toward * tol
+            bad, bad_c = cap, c
+        if good is None:
+            good = full
+            good_c = viable_at(full)
         fg, fb = good_c - VIABLE_M, bad_c - VIABLE_M
-        last = 0
+        turn = 0
         for _ in range(SKIRT_STEPS):
             if abs(good - bad) <= tol:
                 break
@@ -309,15 +441,15 @@ class Supervisor:
             c = self.side_clearance(arc(eff, w, tau, speed), side, hood, horizon_m)
             if c > VIABLE_M:
                 good, good_c, fg = w, c, c - VIABLE_M
-                if last == 1:
+                if turn == 1:
                     fb *= 0.5  # Illinois: the bad end has stuck twice, halve its weight
-                last = 1
+                turn = 1
             else:
                 bad, fb = w, c - VIABLE_M
-                if last == -1:
+                if turn == -1:
                     fg *= 0.5
-                last = -1
-        return good, good_c
+                turn = -1
+        return good, good_c, bad
 
     def _rollout_clear(self, start: VehicleState, side: int, hood: tuple[int, ...]) -> bool:
         """Does the mission, flown on from `start`, keep the `side` maneuver viable? (release rule (b)).
@@ -367,3 +499,4 @@ class _Constants:
     horizon: float
     look: float
     hood_radius: float
+    memo_horizon: float
