@@ -184,3 +184,25 @@ def test_the_sub_fans_of_many_boxes_at_once_are_each_boxs_own() -> None:
         else:
             assert one is not None and np.array_equal(coords[ids == int(np.flatnonzero(which == j)[0])], one)
     assert len(which) >= 2
+
+
+def test_the_published_world_contains_the_current_knowledge() -> None:
+    """ShadowMapping may keep publishing an approximation it has since carved a sliver off: never a smaller one."""
+    from shapely.ops import unary_union
+
+    from avoidd.mapping import ShadowMapping
+    from avoidd.vehicle import VehicleState
+
+    obs = tuple(_star(3000.0 * math.cos(1.3 * i), 3000.0 * math.sin(1.3 * i), 300.0, 40, [0.2, 0.9, 0.5])
+                for i in range(4))
+    mapping = ShadowMapping(obs, 2500.0)
+    world = mapping.initial_world(VehicleState(-4000.0, 100.0, 0.0))
+    for k in range(1, 40):
+        if any(o.contains(-4000.0 + 200.0 * k, 100.0) for o in obs):
+            continue  # (observing from inside an obstacle is not a flight)
+        new = mapping.update(VehicleState(-4000.0 + 200.0 * k, 100.0, 0.0), 0.2 * k)
+        world = world if new is None else new
+        for i, g in enumerate(mapping.state.known):
+            if g is not None:
+                pub = unary_union([SPoly(p.points) for p in world.obstacles if p.obstacle_index == i])
+                assert pub.buffer(1e-6).contains(g)
