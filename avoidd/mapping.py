@@ -67,7 +67,7 @@ from shapely.geometry import Polygon as ShapelyPolygon
 from shapely.geometry import box as shapely_box
 from shapely.geometry.base import BaseGeometry
 
-from avoidd.geometry.measurement import EdgeSet, FloatArray, ring_contains, signed_area
+from avoidd.geometry.measurement import EdgeSet, FloatArray, signed_area
 from avoidd.geometry.obstacles import WALL_EXTENT_M, Circle, Obstacle, Polygon, RingMeasures, Spline, Wall
 from avoidd.geometry.shadows import edge_shadow, extrusion_distance
 from avoidd.geometry.visibility import Fan, visibility_fan
@@ -145,9 +145,13 @@ class KnownPolygon(RingMeasures):
     def bounds(self) -> tuple[float, float, float, float]:
         return self._bounds
 
+    @property
+    def convex(self) -> bool:
+        return False  # not worked out for a part rebuilt at every update: guards measure it afresh
+
     def contains(self, x: float, y: float) -> bool:
         b = self._bounds
-        return b[0] <= x <= b[2] and b[1] <= y <= b[3] and ring_contains(self._xs, self._ys, x, y)
+        return b[0] <= x <= b[2] and b[1] <= y <= b[3] and self._edges.encloses(x, y)
 
     def shape(self, extent_m: float = WALL_EXTENT_M) -> BaseGeometry:
         return ShapelyPolygon(self.points)

@@ -12,7 +12,7 @@ import csv
 import json
 import math
 import time
-from collections import deque
+from collections import Counter, deque
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
@@ -209,13 +209,9 @@ def simulate(
             break
         state = plant.advance(t, d.omega_cmd_rad_s)
     wall = time.perf_counter() - t0
-    mode_time = {m.value: 0.0 for m in Mode}
-    transitions = 0
-    for i, m in enumerate(modes):
-        if i + 1 < len(modes):
-            mode_time[m.value] += tau
-        if i > 0 and m is not modes[i - 1]:
-            transitions += 1
+    ticks_in = Counter(modes[:-1])  # every row but the last lasts one step
+    mode_time = {m.value: ticks_in[m] * tau for m in Mode}
+    transitions = sum(1 for a, b in zip(modes, modes[1:]) if a is not b)
     min_clear = path_clearance_m(world, np.asarray(xs), np.asarray(ys))
     traj = Trajectory(tuple(ts), tuple(xs), tuple(ys), tuple(ths), tuple(modes), tuple(cmds))
     return SimulationResult(

@@ -208,16 +208,6 @@ def rings_contain(xs: FloatArray, ys: FloatArray, pxs: FloatArray, pys: FloatArr
     return out
 
 
-def ring_contains(xs: FloatArray, ys: FloatArray, px: float, py: float) -> bool:
-    """Even-odd (crossing number) point-in-ring test; boundary points may go either way."""
-    xj = np.roll(xs, 1)
-    yj = np.roll(ys, 1)
-    crosses = (ys > py) != (yj > py)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        x_at = (xj - xs) * (py - ys) / (yj - ys) + xs
-    return bool(np.count_nonzero(crosses & (px < x_at)) % 2)
-
-
 def signed_area(xs: FloatArray, ys: FloatArray) -> float:
     """Shoelace formula: positive for a counter-clockwise ring."""
     return 0.5 * float(np.sum(xs * np.roll(ys, -1) - np.roll(xs, -1) * ys))

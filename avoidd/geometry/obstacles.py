@@ -34,7 +34,7 @@ from shapely.geometry.base import BaseGeometry
 
 from avoidd.errors import GeometryError
 from avoidd.geometry.measurement import EdgeSet, FloatArray, rings_contain, signed_area
-from avoidd.geometry.partition import convex_partition, cross
+from avoidd.geometry.partition import convex_partition, cross, is_convex
 from avoidd.geometry.spline import ClosestPoint, CubicSegment, newton
 
 INF = math.inf
@@ -53,6 +53,11 @@ class Obstacle(Protocol):
     def distance(self, x: float, y: float, limit: float = INF) -> float: ...
 
     def nearest(self, x: float, y: float) -> tuple[float, float, float]: ...
+
+    @property
+    def convex(self) -> bool:
+        """The set `nearest` measures is convex, so its nearest point moves at most as far as P does."""
+        ...
 
     def contains(self, x: float, y: float) -> bool: ...
 
@@ -103,6 +108,10 @@ class Wall:
     @property
     def bounds(self) -> tuple[float, float, float, float]:
         return (-INF, -INF, INF, INF)
+
+    @property
+    def convex(self) -> bool:
+        return True
 
     def depth(self, x: float, y: float) -> float:
         """(P - M)^T R: positive inside the half plane (condition 1 with the sign turned)."""
@@ -361,6 +370,10 @@ class Circle:
         (cx, cy), r = self.center, self.radius
         return (cx - r, cy - r, cx + r, cy + r)
 
+    @property
+    def convex(self) -> bool:
+        return True
+
     def distance(self, x: float, y: float, limit: float = INF) -> float:
         d = math.hypot(x - self.center[0], y - self.center[1]) - self.radius
         return d if d > 0.0 else 0.0
@@ -419,6 +432,7 @@ class Spline:
     _ys: FloatArray = field(init=False, repr=False, compare=False)
     _bounds: tuple[float, float, float, float] = field(init=False, repr=False, compare=False)
     _params: tuple[tuple[int, float], ...] = field(init=False, repr=False, compare=False)
+    _convex: bool = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not self.segments:
@@ -462,6 +476,8 @@ class Spline:
                 raise GeometryError("closed spline encloses no area")
         object.__setattr__(self, "error_m", err)
         object.__setattr__(self, "polyline", poly)
+        ccw = list(poly) if signed_area(xs_arr, ys_arr) >= 0.0 else list(poly)[::-1]
+        object.__setattr__(self, "_convex", self.closed and is_convex(ccw))
         object.__setattr__(self, "_xs", xs_arr)
         object.__setattr__(self, "_ys", ys_arr)
         object.__setattr__(self, "_edges", EdgeSet(xs_arr, ys_arr, closed=self.closed))
@@ -479,6 +495,11 @@ class Spline:
     @property
     def bounds(self) -> tuple[float, float, float, float]:
         return self._bounds
+
+    @property
+    def convex(self) -> bool:
+        """A closed set whose tested polyline is a convex ring (an open curve never is, as a set)."""
+        return self._convex
 
     def contains(self, x: float, y: float) -> bool:
         if not self.closed:

@@ -54,6 +54,11 @@ def clearance(world: KnownWorld, idx: Sequence[int], cx: float, cy: float, radiu
     return best
 
 
+# One obstacle in the heading test's band (beyond reach, within 4 r_c), as measured from a
+# point: (its distance, its nearest point x, y, whether it is convex).
+BandEntry = tuple[float, float, float, bool]
+
+
 def collision_risk(
     world: KnownWorld,
     idx: Sequence[int],
@@ -61,14 +66,16 @@ def collision_risk(
     turn_radius_m: float,
     reach_m: float,
     beyond_m: float = 0.0,
-) -> tuple[float, float]:
+) -> tuple[float, float, tuple[BandEntry, ...]]:
     """Condition C: heading towards an obstacle within 4 r_c (eq. 5.2), or any obstacle within reach.
 
-    Returns (risk, free): `risk` is the distance of an obstacle that makes C
-    hold (at most `reach_m` when one is within reach), or infinity when C does
-    not hold; `free` is a distance within which `idx` has no obstacle, exact
-    up to 4 r_c + `beyond_m` (what lets the caller skip the next tests while
-    the vehicle stays well inside that free disc).
+    Returns (risk, free, band): `risk` is the distance of an obstacle that
+    makes C hold (at most `reach_m` when one is within reach), or infinity
+    when C does not hold. Unless one is within reach: `band` holds the
+    obstacles between reach and 4 r_c, and `free` is a distance within which
+    `idx` has no other obstacle, exact up to 4 r_c + `beyond_m` (what lets the
+    caller skip the next tests while the vehicle stays well inside that disc:
+    see `band_risk`).
 
     Definition 26 alone looks only ahead. In discrete time a vehicle flying
     beside an obstacle (not towards it) can turn into it within a tick, so C
@@ -81,6 +88,7 @@ def collision_risk(
     cutoff = look + beyond_m
     heading_at = math.inf
     free = cutoff
+    band: list[BandEntry] = []
     x, y = state.x_m, state.y_m
     ch, sh = math.cos(state.heading_rad), math.sin(state.heading_rad)
     obstacles = world.obstacles
@@ -88,13 +96,50 @@ def collision_risk(
     for i in idx:
         if bbox_distance(bounds_of(i), x, y) > cutoff:
             continue
-        d = obstacles[i].distance(x, y, cutoff)
+        o = obstacles[i]
+        d = o.distance(x, y, cutoff)
         if d <= reach_m:
-            return d, 0.0
-        if d < free:
-            free = d
+            return d, 0.0, ()
         if d <= look:
-            _, qx, qy = obstacles[i].nearest(x, y)
+            _, qx, qy = o.nearest(x, y)
+            band.append((d, qx, qy, o.convex))
             if (qx - x) * ch + (qy - y) * sh > 0.0:  # theta^T R > 0: moving towards it
                 heading_at = d
-    return heading_at, free
+        elif d < free:
+            free = d
+    return heading_at, free, tuple(band)
+
+
+def band_risk(
+    x0: float,
+    y0: float,
+    free_m: float,
+    band: tuple[BandEntry, ...],
+    state: VehicleState,
+    turn_radius_m: float,
+    reach_m: float,
+) -> bool | None:
+    """Condition C at `state` from what `collision_risk` measured at (x0, y0), or None when that cannot tell.
+
+    With P moved by D from (x0, y0): every distance moved by at most D, so no
+    obstacle came within reach or into the band while each stays clear of
+    those bounds by more than D; and the nearest point of a convex set moves
+    by at most D, so theta^T R keeps its sign while |theta^T (Q0 - P)| > D.
+    A non-convex obstacle in the band is measured again.
+    """
+    look = 4.0 * turn_radius_m
+    x, y = state.x_m, state.y_m
+    d_moved = math.hypot(x - x0, y - y0)
+    if free_m - d_moved <= look:
+        return None
+    ch, sh = math.cos(state.heading_rad), math.sin(state.heading_rad)
+    toward = False
+    for d, qx, qy, convex in band:
+        if not convex or d - d_moved <= reach_m or d + d_moved > look:
+            return None
+        ahead = (qx - x) * ch + (qy - y) * sh
+        if ahead > d_moved:
+            toward = True
+        elif ahead >= -d_moved:
+            return None
+    return toward

@@ -46,7 +46,7 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
-from avoidd.supervisor.guards import NO_OBSTACLE_M, center, clearance, collision_risk
+from avoidd.supervisor.guards import NO_OBSTACLE_M, BandEntry, band_risk, center, clearance, collision_risk
 from avoidd.supervisor.mission import bearing_rad, point_and_go
 from avoidd.supervisor.modes import TRANSITIONS, Event, Mode
 from avoidd.vehicle import DelayLine, VehicleLimits, VehicleState, arc, predict, wrap_angle
@@ -62,7 +62,23 @@ MEMO_HORIZON_RC = 0.25
 # While skirting, the command moves towards the mission's by at most this share of omega_max
 # per tick (see Supervisor._skirt).
 SKIRT_SLEW = 0.125
-_AVOIDING = frozenset((Mode.AVOID_LEFT, Mode.AVOID_RIGHT))
+# Enum members under plain module names: in CPython 3.11 reading `Mode.X` off the class costs
+# about as much as a whole guard comparison, and a tick reads a dozen.
+_M_FAIL_LEFT, _M_FAIL_RIGHT, _M_AVOID_LEFT, _M_AVOID_RIGHT = (
+    Mode.FAIL_LEFT,
+    Mode.FAIL_RIGHT,
+    Mode.AVOID_LEFT,
+    Mode.AVOID_RIGHT,
+)
+_E_NO_RISK, _E_RISK, _E_LEFT_FAILS, _E_RIGHT_FAILS, _E_AVOID_LEFT, _E_AVOID_RIGHT, _E_HOLD = (
+    Event.NO_RISK,
+    Event.RISK,
+    Event.LEFT_FAILS,
+    Event.RIGHT_FAILS,
+    Event.AVOID_LEFT,
+    Event.AVOID_RIGHT,
+    Event.HOLD,
+)
 
 
 class SupervisorState(NamedTuple):
@@ -85,6 +101,9 @@ class SupervisorState(NamedTuple):
     near_memo: tuple[float, float, float] | None = None
     # No obstacle within this distance of (x, y): (distance, x, y).
     far_memo: tuple[float, float, float] | None = None
+    # Obstacles in the heading test's band as seen from (x, y), and how far the others are:
+    # (x, y, free distance, band entries), for guards.band_risk.
+    band_memo: tuple[float, float, float, tuple[BandEntry, ...]] | None = None
     # The bracket the last skirt settled on (a viable turn rate, one not viable beside it), where
     # the next one starts looking.
     skirt: tuple[float, float] | None = None
@@ -168,7 +187,14 @@ class Supervisor:
     def forget_neighbourhood(s: SupervisorState) -> SupervisorState:
         """Memory without the cached neighbourhood and measurements (they refer to the old world)."""
         return s._replace(
-            hood_center=None, hood=(), local=(), memo_left=None, memo_right=None, near_memo=None, far_memo=None
+            hood_center=None,
+            hood=(),
+            local=(),
+            memo_left=None,
+            memo_right=None,
+            near_memo=None,
+            far_memo=None,
+            band_memo=None,
         )
 
     def side_clearance(self, state: VehicleState, side: int, hood: tuple[int, ...], horizon_m: float) -> float:
@@ -229,25 +255,25 @@ class Supervisor:
         next_check = s.next_release_check_s
         degraded = False
         mode = s.mode
-        avoiding = mode in _AVOIDING
+        avoiding = mode is _M_AVOID_LEFT or mode is _M_AVOID_RIGHT
         memo_l, memo_r = s.memo_left, s.memo_right
-        near, far = s.near_memo, s.far_memo
+        near, far, band = s.near_memo, s.far_memo, s.band_memo
         skirt: tuple[float, float] | None = None
         plus: VehicleState | None = None
         lxy = rxy = (0.0, 0.0)
 
         released = False
         if avoiding:
-            side = 1 if mode is Mode.AVOID_LEFT else -1
+            side = 1 if mode is _M_AVOID_LEFT else -1
             plus = arc(eff, u_m, tau, speed)
-            lxy, rxy = center(plus, k.rc, 1), center(plus, k.rc, -1)
+            lxy, rxy = _centers(plus, k.rc)
             checking = t_s >= next_check
             thr = (VIABLE_M, k.release) if checking else (VIABLE_M,)
             if side > 0:
                 c_m, memo_l = self._bounded(memo_l, lxy[0], lxy[1], local, thr)
             else:
                 c_m, memo_r = self._bounded(memo_r, rxy[0], rxy[1], local, thr)
-            event = Event.HOLD
+            event = _E_HOLD
             if c_m > VIABLE_M:
                 cmd, clr = u_m, c_m
                 if c_m > k.release and checking:
@@ -264,7 +290,7 @@ class Supervisor:
                 if c_o > VIABLE_M + k.hysteresis:
                     # The mission keeps the other maneuver viable, not this one: hand over to it
                     # rather than hold a circle beside the obstacle (which can orbit for ever).
-                    event = Event.AVOID_RIGHT if side > 0 else Event.AVOID_LEFT
+                    event = _E_AVOID_RIGHT if side > 0 else _E_AVOID_LEFT
                     cmd, clr = u_m, c_o
                 else:
                     cmd, clr, bad = self._skirt(eff, u_m, c_m, side, local, horizon, s.skirt, last_cmd)
@@ -278,50 +304,54 @@ class Supervisor:
                 risk = True
             elif far is not None and far[0] - math.hypot(ex - far[1], ey - far[2]) > k.look:
                 risk = False
+            elif band is not None and (told := band_risk(*band, eff, k.rc, k.reach)) is not None:
+                risk = told
             else:
-                near = far = None
+                near = far = band = None
                 # `local` holds every obstacle within look + r_c of the neighbourhood's centre, so
                 # every one within `complete` of the vehicle: no farther can a free disc be known.
                 complete = k.look + k.rc - math.hypot(ex - hood_center[0], ey - hood_center[1])
                 if local:
                     beyond = max(complete - 4.0 * k.rc, 0.0)
-                    d_near, free = collision_risk(self.world, local, eff, k.rc, k.reach, beyond)
+                    d_near, free, in_band = collision_risk(self.world, local, eff, k.rc, k.reach, beyond)
                     free = min(free, complete)
                 else:
-                    d_near, free = math.inf, complete
+                    d_near, free, in_band = math.inf, complete, ()
                 risk = d_near < math.inf
                 if d_near <= k.reach:
                     near = (d_near, ex, ey)
-                elif not risk:
+                elif in_band:
+                    band = (ex, ey, free, in_band)
+                else:
                     far = (free, ex, ey)
             if not risk:
-                event, cmd, clr = Event.NO_RISK, u_m, NO_OBSTACLE_M
+                event, cmd, clr = _E_NO_RISK, u_m, NO_OBSTACLE_M
             else:
                 if plus is None:
                     plus = arc(eff, u_m, tau, speed)
-                    lxy, rxy = center(plus, k.rc, 1), center(plus, k.rc, -1)
-                thr_l = (VIABLE_M, k.hysteresis) if mode is Mode.FAIL_LEFT else (VIABLE_M,)
-                thr_r = (VIABLE_M, k.hysteresis) if mode is Mode.FAIL_RIGHT else (VIABLE_M,)
+                    lxy, rxy = _centers(plus, k.rc)
+                thr_l = (VIABLE_M, k.hysteresis) if mode is _M_FAIL_LEFT else (VIABLE_M,)
+                thr_r = (VIABLE_M, k.hysteresis) if mode is _M_FAIL_RIGHT else (VIABLE_M,)
                 cl, memo_l = self._bounded(memo_l, lxy[0], lxy[1], local, thr_l)
                 cr, memo_r = self._bounded(memo_r, rxy[0], rxy[1], local, thr_r)
                 if cl > VIABLE_M or cr > VIABLE_M:
-                    lfail = cl <= VIABLE_M or (mode is Mode.FAIL_LEFT and cl <= k.hysteresis)
-                    rfail = cr <= VIABLE_M or (mode is Mode.FAIL_RIGHT and cr <= k.hysteresis)
+                    lfail = cl <= VIABLE_M or (mode is _M_FAIL_LEFT and cl <= k.hysteresis)
+                    rfail = cr <= VIABLE_M or (mode is _M_FAIL_RIGHT and cr <= k.hysteresis)
                     if lfail and rfail:
-                        event = Event.LEFT_FAILS if cl <= VIABLE_M else Event.RIGHT_FAILS
+                        event = _E_LEFT_FAILS if cl <= VIABLE_M else _E_RIGHT_FAILS
                     elif lfail:
-                        event = Event.LEFT_FAILS
+                        event = _E_LEFT_FAILS
                     elif rfail:
-                        event = Event.RIGHT_FAILS
+                        event = _E_RIGHT_FAILS
                     else:
-                        event = Event.RISK
+                        event = _E_RISK
                     cmd, clr = u_m, max(cl, cr)
                 else:  # both fail under the mission (never after a release: its side stays viable)
                     el = self.side_clearance(eff, 1, local, horizon)
                     er = self.side_clearance(eff, -1, local, horizon)
                     side = 1 if el >= er else -1
                     degraded = max(el, er) <= 0.0
-                    event = Event.AVOID_LEFT if side > 0 else Event.AVOID_RIGHT
+                    event = _E_AVOID_LEFT if side > 0 else _E_AVOID_RIGHT
                     cmd, clr, bad = self._skirt(eff, u_m, cl if side > 0 else cr, side, local, horizon, None, last_cmd)
                     skirt = (cmd, bad)
 
@@ -338,6 +368,7 @@ class Supervisor:
             memo_r,
             near,
             far,
+            band,
             skirt,
         )
         return s, Decision(cmd, new_mode, event, u_m, eff, clr, degraded)
@@ -485,6 +516,13 @@ class Supervisor:
             state = arc(state, point_and_go(state, self.target, lim, self.arrival_radius_m), dt, speed)
             t += dt
         return True
+
+
+def _centers(state: VehicleState, rc: float) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The left and the right maneuver centres (guards.left_center, right_center) at once."""
+    x, y, th = state
+    sx, cy = rc * math.sin(th), rc * math.cos(th)
+    return (x - sx, y + cy), (x + sx, y - cy)
 
 
 @dataclass(frozen=True, slots=True)
