@@ -114,13 +114,15 @@ class Emulator:
             self.local_address = self._endpoints[0].local_address
             self._t0_s = self.clock.now_s()
             self._ready.set()
+            wake_s = self.now_s()
             while True:
                 now = self.now_s()
                 self.vehicle.advance_to(now)
                 for buf in self.link.poll(now):
                     for endpoint in self._endpoints:
                         endpoint.send(buf)
-                await self.clock.sleep(self._tick_s())
+                wake_s = next_wake_s(wake_s, self._tick_s(), now)
+                await self.clock.sleep(wake_s - self.now_s())
         finally:
             for endpoint in self._endpoints:
                 endpoint.close()
@@ -166,3 +168,15 @@ class Emulator:
         if index < len(self._endpoints):
             for buf in replies:
                 self._endpoints[index].send(buf)
+
+
+def next_wake_s(last_wake_s: float, period_s: float, now_s: float) -> float:
+    """The next wake-up on an absolute grid: the last one plus a period, or one period from `now_s` once behind.
+
+    Sleeping a period after each pass (the work and the timer's lateness added to every period) made
+    the telemetry stream slower than its configured rate: 47 Hz for 50 at 1x, 40 Hz under --speedup 5,
+    where asyncio's timers are rounded up to whole milliseconds. On the grid, lateness does not add up;
+    a pass more than a period late (the loop was blocked) starts a new grid instead of bursting to catch up.
+    """
+    nxt = last_wake_s + period_s
+    return nxt if nxt > now_s else now_s + period_s
