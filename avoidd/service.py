@@ -22,7 +22,7 @@ import contextlib
 import logging
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -61,7 +61,6 @@ HEARTBEAT_LISTEN_HZ = 10.0
 CONTROL_QUEUE = 64
 PARAM_TIMEOUT_S = 10.0
 REPORT_EVERY_S = 10.0
-TELEMETRY_LOCK_SLACK = 0.25  # of a period: how long past the period the tick waits for the next position
 
 
 class Clock(Protocol):
@@ -146,7 +145,7 @@ class Service:
         self.last_report: TickReport | None = None
         self.position_to_send = Latency()
         self.tick_to_send = Latency()
-        self.overruns = 0
+        self.overruns = 0  # periods of the tick grid that passed without a tick (see _metronome)
         self.refusals: dict[tuple[int, int], int] = {}
         self.send_failures = 0
         self._first_failure_s: float | None = None
@@ -154,7 +153,11 @@ class Service:
         self._setpoint: tuple[bytes, float, float] | None = None  # (frame, tick time, position rx time)
         self._send_wake = asyncio.Event()
         self._tick_wake = asyncio.Event()
-        self._deadline_s = -math.inf
+        # The metronome's grid d_k = start + k P; period k is (d_(k-1), d_k]. `_served` holds the periods
+        # the last few ticks stood for; `_owed` the period the metronome woke the tick for.
+        self._grid_start_s = 0.0
+        self._served: collections.deque[int] = collections.deque(maxlen=4)
+        self._owed: int | None = None
         self._position_pending = False
         self._params_wanted = self._turn_params()
         self._started_s = 0.0
@@ -341,45 +344,58 @@ class Service:
         )
 
     async def _metronome(self) -> None:
-        """Wakes the tick one period after the last tick ran (the rate's floor when telemetry is late)."""
+        """The rate's floor: at each deadline d_k = d_0 + k P it wakes the tick if none ran in (d_(k-1), d_k].
+
+        The deadlines are absolute (the next one is the last plus one period, never the last tick plus
+        one period), so at least tick_hz ticks run however late each wake-up is: sleeping a period after
+        each tick made the rate drift below tick_hz (47 Hz for 50 at 1x), and locked to a slower
+        telemetry stream it was that stream's rate. A wake-up a whole period late or more (the loop was
+        blocked) skips ahead to the current period; the periods skipped without a tick are counted in
+        `overruns`.
+        """
         period = self.cfg.tick_s
-        fired_for = None
+        self._grid_start_s = start = self.clock.now_s()
+        k = 1
         while True:
-            deadline = self._deadline_s
-            delay = deadline - self.clock.now_s()
-            if delay > 0.0:
+            due = start + k * period  # computed afresh, not summed: no rounding drift
+            while (delay := due - self.clock.now_s()) > 0.0:
                 await self.clock.sleep(delay)
-            elif fired_for == deadline:
-                self.overruns += 1  # the tick has not run for a whole period since the last wake
-                await self.clock.sleep(period)
-                fired_for = None
-            else:
-                fired_for = deadline
+            behind = math.floor((self.clock.now_s() - due) / period)
+            if behind > 0:
+                if self._served:  # nothing is missed before the first tick
+                    self.overruns += missed_periods(k, behind, self._served)
+                k += behind
+            if k not in self._served:  # period k had no tick: the one it was owed runs now
+                self._owed = k
                 self._tick_wake.set()
-                await asyncio.sleep(0)
+            k += 1
 
     async def _tick(self) -> None:
-        """The control tick: at least at tick_hz, and at once when a position arrives half a period after the last.
+        """The control tick: on each new position, and on the metronome's grid when none came for a period.
 
-        Ticking on arrival keeps the position-to-setpoint latency to the tick's own run time
-        when the autopilot streams at about the tick rate, instead of up to one period.
+        Ticking on arrival keeps the position-to-setpoint latency to the tick's own run time when the
+        autopilot streams at about the tick rate, instead of up to one period; a second position within
+        half a period of the last one ticked on waits (positions in a burst are not each ticked on).
+        The metronome makes the rate at least tick_hz whatever the telemetry's rate.
         """
         self.controller = c = await self._make_controller()
         half = 0.5 * self.cfg.tick_s
-        last = -math.inf
+        last_position_s = -math.inf  # the last tick on a new position
         next_report = self.clock.now_s() + REPORT_EVERY_S
         while True:
             await self._tick_wake.wait()
             self._tick_wake.clear()
             now = self.clock.now_s()
-            if now - last < half:
+            on_position = self._position_pending and now - last_position_s >= half
+            owed = self._owed
+            if not on_position and owed is None:
                 continue
-            # Locked to the telemetry while it streams (the metronome waits a little longer for the next
-            # sample), on the metronome's fixed period when it does not.
-            on_telemetry = self._position_pending
-            self._position_pending = False
-            last = now
-            self._deadline_s = now + self.cfg.tick_s * (1.0 + TELEMETRY_LOCK_SLACK if on_telemetry else 1.0)
+            if self._position_pending:
+                last_position_s = now
+            # A tick the metronome woke stands for the period it was owed to however late it runs, so
+            # that the period it runs in still gets its own (a late tick must not stand for two).
+            self._served.append(owed if owed is not None else self._period_of(now))
+            self._position_pending, self._owed = False, None
             if self._world_slot is not None:  # a knowledge update finished since the last tick: swap it in
                 c.set_world(self._world_slot)
                 self._world_slot = None
@@ -400,6 +416,10 @@ class Service:
             if now >= next_report:
                 next_report = now + REPORT_EVERY_S
                 self._report(now, report)
+
+    def _period_of(self, t_s: float) -> int:
+        """k such that t_s is in (d_(k-1), d_k] of the metronome's grid."""
+        return math.ceil((t_s - self._grid_start_s) / self.cfg.tick_s)
 
     def _notify(self, now: float, report: TickReport) -> None:
         """Tell systemd: ready once the autopilot is heard, the watchdog from here, the mode and link state."""
@@ -448,7 +468,7 @@ class Service:
         p99 = self.position_to_send.percentile(0.99)
         log.info(
             "phase %s, telemetry age %.0f ms, position->setpoint p50 %.2f ms p99 %.2f ms; frames %d, foreign %d, "
-            "malformed %d, invalid %d; send failures %d; tick overruns %d",
+            "malformed %d, invalid %d; send failures %d; missed ticks %d",
             report.phase.value,
             1e3 * report.telemetry_age_s if math.isfinite(report.telemetry_age_s) else math.inf,
             1e3 * self.position_to_send.percentile(0.5),
@@ -558,6 +578,15 @@ class Service:
                 self._queue(self.conn.message_interval_bytes(MSG_HEARTBEAT, HEARTBEAT_LISTEN_HZ))
             n += 1
             await self.clock.sleep(period)
+
+
+def missed_periods(first: int, behind: int, served: Iterable[int]) -> int:
+    """Of the `behind` periods first, first + 1, ..., those that no tick stood for.
+
+    >>> missed_periods(7, 3, served=[5, 6, 7])  # periods 7, 8, 9 passed; a tick stood for 7
+    2
+    """
+    return behind - len({k for k in served if first <= k < first + behind})
 
 
 _MODE_INDEX = {m: i for i, m in enumerate(("standby", "test", "fail_left", "fail_right", "avoid_left", "avoid_right"))}
