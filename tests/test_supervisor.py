@@ -6,10 +6,13 @@ import math
 
 import pytest
 import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from shapely.geometry import Point
 
 from avoidd import KnownWorld, Mode, Supervisor, VehicleState, parse_scenario, simulate
 from avoidd.simulate import SimulationResult
+from avoidd.supervisor.guards import band_risk, collision_risk
 from avoidd.supervisor.modes import Event
 from tests.common import COPTER, THESIS
 from tests.swept import assert_no_collision
@@ -203,3 +206,48 @@ def test_the_lipschitz_memos_decide_as_fresh_measurements_would(shape: str, lim)
     assert [m for _, m, _ in kept] == [m for _, m, _ in fresh]
     assert [c for _, _, c in kept] == pytest.approx([c for _, _, c in fresh], abs=1e-12)
     assert any(m.avoiding for _, m, _ in kept)
+
+
+def _one_obstacle_world(shape: str) -> KnownWorld:
+    rc = THESIS.turn_radius_m
+    doc = {"vehicle": vehicle_doc(THESIS), "start": [-6.0 * rc, 0.0, 0.0], "target": [6.0 * rc, 0.0],
+           "obstacles": [shapes(rc)[shape]]}  # fmt: skip
+    return parse_scenario(doc, "<band>").world()
+
+
+@given(
+    shape=st.sampled_from(["circle", "square", "spline_disc", "star"]),
+    x0=st.floats(-4.5, 4.5),
+    y0=st.floats(-4.5, 4.5),
+    dx=st.floats(-0.3, 0.3),
+    dy=st.floats(-0.3, 0.3),
+    heading=st.floats(-math.pi, math.pi),
+)
+@settings(max_examples=300, deadline=None)
+def test_band_risk_agrees_with_a_fresh_collision_risk(shape, x0, y0, dx, dy, heading) -> None:  # type: ignore[no-untyped-def]
+    """Whenever the band memo answers condition C, a fresh measurement answers the same."""
+    rc = THESIS.turn_radius_m
+    world = _one_obstacle_world(shape)
+    reach = 2.2 * rc
+    p0 = VehicleState(x0 * rc, y0 * rc, heading)
+    d0, free, band = collision_risk(world, (0,), p0, rc, reach, 0.5 * rc)
+    if d0 <= reach or not band:
+        return
+    p = VehicleState(p0.x_m + dx * rc, p0.y_m + dy * rc, heading + dx)
+    told = band_risk(p0.x_m, p0.y_m, free, band, p, rc, reach)
+    if told is not None:
+        d, _, _ = collision_risk(world, (0,), p, rc, reach, 0.5 * rc)
+        assert told == (d < math.inf)
+
+
+@pytest.mark.parametrize(("shape", "answers"), [("circle", True), ("square", True), ("star", False)])
+def test_band_risk_answers_for_convex_obstacles_only(shape: str, answers: bool) -> None:
+    rc = THESIS.turn_radius_m
+    world = _one_obstacle_world(shape)
+    p0 = VehicleState(-3.0 * rc, 0.0, 0.0)  # heading at it, 2.x r_c away: in the band
+    d0, free, band = collision_risk(world, (0,), p0, rc, 1.5 * rc, 0.5 * rc)
+    assert d0 < math.inf and len(band) == 1
+    told = band_risk(p0.x_m, p0.y_m, free, band, VehicleState(p0.x_m + 3.0, 0.0, 0.001), rc, 1.5 * rc)
+    assert told is (True if answers else None)
+    away = band_risk(p0.x_m, p0.y_m, free, band, VehicleState(p0.x_m - 3.0, 0.0, math.pi), rc, 1.5 * rc)
+    assert away is (False if answers else None)
