@@ -14,6 +14,7 @@ import math
 import time
 from collections import Counter, deque
 from dataclasses import dataclass
+from itertools import pairwise
 from pathlib import Path
 from typing import Protocol
 
@@ -211,7 +212,7 @@ def simulate(
     wall = time.perf_counter() - t0
     ticks_in = Counter(modes[:-1])  # every row but the last lasts one step
     mode_time = {m.value: ticks_in[m] * tau for m in Mode}
-    transitions = sum(1 for a, b in zip(modes, modes[1:]) if a is not b)
+    transitions = sum(1 for a, b in pairwise(modes) if a is not b)
     min_clear = path_clearance_m(world, np.asarray(xs), np.asarray(ys))
     traj = Trajectory(tuple(ts), tuple(xs), tuple(ys), tuple(ths), tuple(modes), tuple(cmds))
     return SimulationResult(

@@ -139,6 +139,18 @@ def predict(
     return state
 
 
+def fold(
+    active_rad_s: float, pending: tuple[tuple[float, float], ...], t_s: float
+) -> tuple[float, tuple[tuple[float, float], ...]]:
+    """(active, pending) at time t: the pending commands in effect by then folded into the active one."""
+    i = 0
+    n = len(pending)
+    while i < n and pending[i][0] <= t_s:
+        active_rad_s = pending[i][1]
+        i += 1
+    return (active_rad_s, pending[i:]) if i else (active_rad_s, pending)
+
+
 class DelayLine(NamedTuple):
     """The commands issued but not yet in effect: omega(t) = omega_cmd(t - T_d).
 
@@ -156,13 +168,8 @@ class DelayLine(NamedTuple):
 
     def at(self, t_s: float) -> DelayLine:
         """The line at time t: the commands in effect by then folded into the active one."""
-        pending = self.pending
-        i = 0
-        active = self.active_rad_s
-        while i < len(pending) and pending[i][0] <= t_s:
-            active = pending[i][1]
-            i += 1
-        return self if i == 0 else DelayLine(active, pending[i:])
+        active, pending = fold(self.active_rad_s, self.pending, t_s)
+        return self if pending is self.pending else DelayLine(active, pending)
 
     def advance(
         self, state: VehicleState, t0_s: float, t1_s: float, speed_m_s: float

@@ -101,17 +101,21 @@ class EdgeSet:
         return best
 
     def distance(self, px: float, py: float, limit: float = math.inf) -> float:
-        """min over edges of d(P, edge); any value >= `limit` when that minimum is >= `limit`.
+        """min over edges of d(P, edge); any value >= `limit` when that minimum is >= `limit`."""
+        if self.count <= 4 * CHUNK:
+            return math.sqrt(self._scan(self.edges, px, py, limit * limit))
+        return math.sqrt(self._search(px, py, limit * limit)[0])
+
+    def _search(self, px: float, py: float, best: float) -> tuple[float, int]:
+        """(min(best, squared distance to the nearest edge), the chunk that holds it or -1).
 
         Two levels of boxes (groups of chunks, chunks of edges) prune the scan:
         a box farther than the best distance so far (or the limit) is skipped.
         """
-        if self.count <= 4 * CHUNK:
-            return math.sqrt(self._scan(self.edges, px, py, limit * limit))
-        best = limit * limit
         scan = self._scan
         chunks = self._chunks
         groups = []
+        found = -1
         for (gx0, gy0, gx1, gy1), members in self._groups:
             dx = gx0 - px if px < gx0 else px - gx1 if px > gx1 else 0.0
             dy = gy0 - py if py < gy0 else py - gy1 if py > gy1 else 0.0
@@ -133,8 +137,10 @@ class EdgeSet:
             for clb, k in cand:
                 if clb >= best:
                     break
-                best = scan(chunks[k], px, py, best)
-        return math.sqrt(best)
+                d = scan(chunks[k], px, py, best)
+                if d < best:
+                    best, found = d, k
+        return best, found
 
     @staticmethod
     def _cross(edges: tuple[tuple[float, float, float, float, float], ...], px: float, py: float) -> int:
@@ -156,25 +162,21 @@ class EdgeSet:
 
     def nearest(self, px: float, py: float) -> tuple[float, float, float, int]:
         """(distance, closest x, closest y, edge index) from P to the nearest edge."""
-        # The pruned search finds the distance; one more scan of the chunks that can
-        # hold an edge at that distance finds the point.
-        d = self.distance(px, py)
-        reach = (d * (1.0 + 1e-12) + 1e-12) ** 2
+        # The pruned search finds the chunk that holds the nearest edge; one pass over it, the point.
+        if self.count <= 4 * CHUNK:
+            edges, base = self.edges, 0
+        else:
+            _, k = self._search(px, py, math.inf)
+            edges, base = self._chunks[k], k * CHUNK
         best, bx, by, bi = math.inf, px, py, -1
-        for k, (x0, y0, x1, y1) in enumerate(self._chunk_boxes):
-            dx = x0 - px if px < x0 else px - x1 if px > x1 else 0.0
-            dy = y0 - py if py < y0 else py - y1 if py > y1 else 0.0
-            if dx * dx + dy * dy > reach:
-                continue
-            base = k * CHUNK
-            for j, (ax, ay, ex, ey, il) in enumerate(self._chunks[k]):
-                t = ((px - ax) * ex + (py - ay) * ey) * il
-                t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
-                qx = ax + t * ex
-                qy = ay + t * ey
-                dd = (px - qx) ** 2 + (py - qy) ** 2
-                if dd < best:
-                    best, bx, by, bi = dd, qx, qy, base + j
+        for j, (ax, ay, ex, ey, il) in enumerate(edges):
+            t = ((px - ax) * ex + (py - ay) * ey) * il
+            t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
+            qx = ax + t * ex
+            qy = ay + t * ey
+            dd = (px - qx) ** 2 + (py - qy) ** 2
+            if dd < best:
+                best, bx, by, bi = dd, qx, qy, base + j
         return math.sqrt(best), bx, by, bi
 
     def distances(self, xs: FloatArray, ys: FloatArray) -> FloatArray:

@@ -94,14 +94,19 @@ def collision_risk(
     obstacles = world.obstacles
     bounds_of = world.bounds_of
     for i in idx:
-        if bbox_distance(bounds_of(i), x, y) > cutoff:
+        box = bbox_distance(bounds_of(i), x, y)
+        if box > cutoff:
             continue
         o = obstacles[i]
-        d = o.distance(x, y, cutoff)
+        if box > look:  # beyond the band: only how far it is
+            d = o.distance(x, y, cutoff)
+            if d < free:
+                free = d
+            continue
+        d, qx, qy = o.nearest(x, y)
         if d <= reach_m:
             return d, 0.0, ()
         if d <= look:
-            _, qx, qy = o.nearest(x, y)
             band.append((d, qx, qy, o.convex))
             if (qx - x) * ch + (qy - y) * sh > 0.0:  # theta^T R > 0: moving towards it
                 heading_at = d

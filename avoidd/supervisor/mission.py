@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 
-from avoidd.vehicle import VehicleLimits, VehicleState, clamp_turn_rate, wrap_angle
+from avoidd.vehicle import TWO_PI, VehicleLimits, VehicleState, wrap_angle
 
 
 def bearing_rad(state: VehicleState, target: tuple[float, float]) -> float:
@@ -40,12 +40,18 @@ def point_and_go(
     (the vehicle circles it for ever, which the thesis' controller does). Then
     the command is to fly straight until the turn can reach the disc.
     """
-    err = wrap_angle(bearing_rad(state, target) - state.heading_rad)
-    if abs(err) > 2.0 * limits.step_s * limits.max_turn_rate_rad_s:
-        rc = limits.turn_radius_m
+    x, y, heading = state
+    tx, ty = target
+    # wrap_angle(bearing_rad(state, target) - heading) and clamp_turn_rate, written out: this
+    # runs several times per tick.
+    err = (math.atan2(ty - y, tx - x) - heading + math.pi) % TWO_PI - math.pi
+    w_max = limits.max_turn_rate_rad_s
+    if abs(err) > 2.0 * limits.step_s * w_max:
+        rc = limits.speed_m_s / w_max
         side = 1.0 if err > 0.0 else -1.0
-        cx = state.x_m - side * rc * math.sin(state.heading_rad)
-        cy = state.y_m + side * rc * math.cos(state.heading_rad)
-        if math.hypot(target[0] - cx, target[1] - cy) < rc - arrival_radius_m:
+        cx = x - side * rc * math.sin(heading)
+        cy = y + side * rc * math.cos(heading)
+        if math.hypot(tx - cx, ty - cy) < rc - arrival_radius_m:
             return 0.0
-    return clamp_turn_rate(err / (2.0 * limits.step_s), limits)
+        return w_max if err > 0.0 else -w_max
+    return err / (2.0 * limits.step_s)

@@ -49,7 +49,7 @@ from typing import NamedTuple
 from avoidd.supervisor.guards import NO_OBSTACLE_M, BandEntry, band_risk, center, clearance, collision_risk
 from avoidd.supervisor.mission import bearing_rad, point_and_go
 from avoidd.supervisor.modes import TRANSITIONS, Event, Mode
-from avoidd.vehicle import DelayLine, VehicleLimits, VehicleState, arc, predict, wrap_angle
+from avoidd.vehicle import DelayLine, VehicleLimits, VehicleState, arc, fold, predict, wrap_angle
 from avoidd.world import KnownWorld, bbox_distance
 
 SKIRT_STEPS = 6  # at most this many trial rates per tick when skirting an obstacle
@@ -238,9 +238,9 @@ class Supervisor:
         lim = self.limits
         k = self._k
         tau, speed, delay = lim.step_s, lim.speed_m_s, lim.delay_s
-        line = s.line.at(t_s)
-        last_cmd = line.pending[-1][1] if line.pending else line.active_rad_s
-        eff = predict(measured, line.active_rad_s, line.pending, t_s, t_s + delay, speed)
+        active, pending = fold(s.line.active_rad_s, s.line.pending, t_s)
+        last_cmd = pending[-1][1] if pending else active
+        eff = predict(measured, active, pending, t_s, t_s + delay, speed)
         ex, ey = eff.x_m, eff.y_m
         hood_center, hood, local = s.hood_center, s.hood, s.local
         if hood_center is None or math.hypot(ex - hood_center[0], ey - hood_center[1]) > k.rc:
@@ -358,7 +358,7 @@ class Supervisor:
         new_mode = TRANSITIONS[mode][event]
         s = SupervisorState(
             new_mode,
-            DelayLine(line.active_rad_s, line.pending + ((t_s + delay, cmd),)),
+            DelayLine(active, pending + ((t_s + delay, cmd),)),
             hood_center,
             hood,
             local,
