@@ -187,6 +187,7 @@ def simulate(
     r2 = scenario.arrival_radius_m**2
     reached = False
     step = sup.step
+    advance = plant.advance
     t0 = time.perf_counter()
     for k in range(n_max + 1):
         t = k * tau
@@ -197,18 +198,19 @@ def simulate(
                 step = sup.step
                 s = sup.forget_neighbourhood(s)
         s, d = step(s, state, t)
+        x, y, th = state
         ts.append(t)
-        xs.append(state.x_m)
-        ys.append(state.y_m)
-        ths.append(state.heading_rad)
+        xs.append(x)
+        ys.append(y)
+        ths.append(th)
         modes.append(d.mode)
         cmds.append(d.omega_cmd_rad_s)
-        if (tx - state.x_m) ** 2 + (ty - state.y_m) ** 2 <= r2:
+        if (tx - x) ** 2 + (ty - y) ** 2 <= r2:
             reached = True
             break
         if k == n_max:
             break
-        state = plant.advance(t, d.omega_cmd_rad_s)
+        state = advance(t, d.omega_cmd_rad_s)
     wall = time.perf_counter() - t0
     ticks_in = Counter(modes[:-1])  # every row but the last lasts one step
     mode_time = {m.value: ticks_in[m] * tau for m in Mode}

@@ -105,10 +105,18 @@ def arc(state: VehicleState, omega_rad_s: float, duration_s: float, speed_m_s: f
         # Second-order expansion of the arc; exact to rounding for tiny turns.
         mid = th0 + 0.5 * dth
         dist = speed_m_s * duration_s
-        return VehicleState(x0 + dist * _cos(mid), y0 + dist * _sin(mid), (th0 + dth + _PI) % TWO_PI - _PI)
+        return _new_state(_STATE, (x0 + dist * _cos(mid), y0 + dist * _sin(mid), (th0 + dth + _PI) % TWO_PI - _PI))
     th1 = th0 + dth
     k = speed_m_s / omega_rad_s
-    return VehicleState(x0 + k * (_sin(th1) - _sin(th0)), y0 - k * (_cos(th1) - _cos(th0)), (th1 + _PI) % TWO_PI - _PI)
+    return _new_state(
+        _STATE, (x0 + k * (_sin(th1) - _sin(th0)), y0 - k * (_cos(th1) - _cos(th0)), (th1 + _PI) % TWO_PI - _PI)
+    )
+
+
+# VehicleState(x, y, theta) without the named tuple's own __new__ (a Python call): arc runs
+# several times per tick.
+_STATE = VehicleState
+_new_state = tuple.__new__
 
 
 def clamp_turn_rate(omega_rad_s: float, limits: VehicleLimits) -> float:
