@@ -78,6 +78,9 @@ RANGE_POLYGON_SIDES = 64
 VIEW_MIN_RAYS = RANGE_POLYGON_SIDES  # uniform rays of the fan besides the vertices': B's directions
 SPLINE_QUAD_SEGS = 4
 MIN_CARVE_SHARE = 0.01  # an update that adds vertices must remove at least this share of the area
+# observe carves an approximation again only once the vehicle moved this many radians of its
+# bearing since the last carve (distance moved over the distance to the approximation's box).
+CARVE_MIN_VIEW_CHANGE_RAD = 0.05
 REPUBLISH_SHARE = 0.001  # ShadowMapping republishes an approximation once it lost this share of the published area
 
 
@@ -173,6 +176,8 @@ class MapState:
 
     known: tuple[BaseGeometry | None, ...]
     updates: int = 0
+    # Per obstacle, where `observe` last carved its approximation from (empty: nowhere yet).
+    carved_at: tuple[tuple[float, float] | None, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -212,9 +217,18 @@ class SensorModel:
         e = np.vstack(edges)
         object.__setattr__(self, "edge_turn", np.concatenate(turn))
         object.__setattr__(self, "edges", e)
-        object.__setattr__(self, "edge_bounds", np.column_stack([
-            np.minimum(e[:, 0], e[:, 2]), np.minimum(e[:, 1], e[:, 3]),
-            np.maximum(e[:, 0], e[:, 2]), np.maximum(e[:, 1], e[:, 3])]))
+        object.__setattr__(
+            self,
+            "edge_bounds",
+            np.column_stack(
+                [
+                    np.minimum(e[:, 0], e[:, 2]),
+                    np.minimum(e[:, 1], e[:, 3]),
+                    np.maximum(e[:, 0], e[:, 2]),
+                    np.maximum(e[:, 1], e[:, 3]),
+                ]
+            ),
+        )
         object.__setattr__(self, "edge_owner", np.concatenate(owner))
         object.__setattr__(self, "walls", tuple(i for i, o in enumerate(self.obstacles) if isinstance(o, Wall)))
         object.__setattr__(self, "shape_array", np.array(list(shapes) + [None], dtype=object)[:-1])
@@ -226,9 +240,7 @@ class SensorModel:
         return shapely.polygons(np.column_stack([x + self.range_m * np.cos(t), y + self.range_m * np.sin(t)]))
 
 
-def _reference_view(
-    model: SensorModel, x: float, y: float
-) -> tuple[list[int], dict[int, BaseGeometry], BaseGeometry]:
+def _reference_view(model: SensorModel, x: float, y: float) -> tuple[list[int], dict[int, BaseGeometry], BaseGeometry]:
     """The observation by shapely overlays: obstacles in range, the boxes of the seen ones, F = B minus the shadows."""
     obs = model.obstacles
     rng_poly = model.range_polygon(x, y)
@@ -339,8 +351,9 @@ class FastView:
         fan = self.fan
         x, y = fan.x, fan.y
         m = len(fan.rho_lo)
-        gap = np.hypot(np.maximum(np.maximum(b[:, 0] - x, x - b[:, 2]), 0.0),
-                       np.maximum(np.maximum(b[:, 1] - y, y - b[:, 3]), 0.0))
+        gap = np.hypot(
+            np.maximum(np.maximum(b[:, 0] - x, x - b[:, 2]), 0.0), np.maximum(np.maximum(b[:, 1] - y, y - b[:, 3]), 0.0)
+        )
         tc = np.arctan2(0.5 * (b[:, 1] + b[:, 3]) - y, 0.5 * (b[:, 0] + b[:, 2]) - x)
         cx, cy = b[:, [0, 2, 2, 0]], b[:, [1, 1, 3, 3]]
         rel = (np.arctan2(cy - y, cx - x) - tc[:, None] + math.pi) % (2.0 * math.pi) - math.pi
@@ -356,6 +369,7 @@ class FastView:
         which = np.flatnonzero(inside | (gap < reach))
         coords, ids = fan.rings(k0[which], k1[which])
         return which, coords, ids
+
 
 def fast_view(model: SensorModel, x: float, y: float) -> FastView | None:
     """The observation from (x, y) by the visibility fan; None when x is in or on a sensed shape (then the reference).
@@ -380,8 +394,9 @@ def fast_view(model: SensorModel, x: float, y: float) -> FastView | None:
     cap = r * math.cos(math.pi / RANGE_POLYGON_SIDES)  # the disk inscribed in B
     near = frozenset(i for i in model.walls if obs[i].distance(x, y) <= r)
     eb = model.edge_bounds
-    gap = np.hypot(np.maximum(np.maximum(eb[:, 0] - x, x - eb[:, 2]), 0.0),
-                   np.maximum(np.maximum(eb[:, 1] - y, y - eb[:, 3]), 0.0))
+    gap = np.hypot(
+        np.maximum(np.maximum(eb[:, 0] - x, x - eb[:, 2]), 0.0), np.maximum(np.maximum(eb[:, 1] - y, y - eb[:, 3]), 0.0)
+    )
     e = model.edges
     inner = model.edge_turn * ((e[:, 2] - e[:, 0]) * (y - e[:, 1]) - (e[:, 3] - e[:, 1]) * (x - e[:, 0]))
     sel = np.flatnonzero((gap < cap) & (inner <= 0.0))  # strictly back-facing edges left out (see below)
@@ -422,8 +437,14 @@ def fast_view(model: SensorModel, x: float, y: float) -> FastView | None:
         np.maximum.at(hi_x, inv, px)
         np.maximum.at(hi_y, inv, py)
         g = model.diameter_m + 1e-6
-        for i, a, b, c, d in zip(ids.tolist(), (hi_x - g).tolist(), (hi_y - g).tolist(),
-                                 (lo_x + g).tolist(), (lo_y + g).tolist(), strict=True):
+        for i, a, b, c, d in zip(
+            ids.tolist(),
+            (hi_x - g).tolist(),
+            (hi_y - g).tolist(),
+            (lo_x + g).tolist(),
+            (lo_y + g).tolist(),
+            strict=True,
+        ):
             boxes[i] = (a, b, c, d)
     return FastView(fan, near, boxes)
 
@@ -459,12 +480,27 @@ def observe(model: SensorModel, prev: MapState, x: float, y: float) -> MapState:
         elif not _within(k.bounds, bx):
             clip.append(i)
     if clip:  # the approximations not yet inside their new box, intersected in one call
-        cut = shapely.intersection(np.array([known[i] for i in clip], dtype=object),
-                                   shapely.box(*np.array([v.boxes[i] for i in clip]).T))
+        cut = shapely.intersection(
+            np.array([known[i] for i in clip], dtype=object), shapely.box(*np.array([v.boxes[i] for i in clip]).T)
+        )
         for i, g in zip(clip, cut.tolist(), strict=True):
             known[i] = g
-    todo = [i for i, k in enumerate(known)
-            if k is not None and not model.is_wall[i] and not k.is_empty]
+    carved_at = list(prev.carved_at) if prev.carved_at else [None] * len(known)
+    todo = []
+    for i, k in enumerate(known):
+        if k is None or model.is_wall[i] or k.is_empty:
+            continue
+        last = carved_at[i]
+        if last is not None and k is prev.known[i]:
+            # Seen from nearly where it was last carved from (every point of it within
+            # CARVE_MIN_VIEW_CHANGE_RAD of the bearing it had then), the view of it has hardly
+            # changed: skipping the carve keeps more than the obstacle, which is sound.
+            b = k.bounds
+            gap = math.hypot(max(b[0] - x, 0.0, x - b[2]), max(b[1] - y, 0.0, y - b[3]))
+            if math.hypot(x - last[0], y - last[1]) < CARVE_MIN_VIEW_CHANGE_RAD * gap:
+                continue
+        todo.append(i)
+        carved_at[i] = (x, y)
     if todo:
         # All carves in one vectorised pass: the sub-fans, differences, the keep rule.
         ks = np.array([known[i] for i in todo], dtype=object)
@@ -478,7 +514,7 @@ def observe(model: SensorModel, prev: MapState, x: float, y: float) -> MapState:
             keep = shapely.is_empty(k2) | (a1 - a2 > MIN_CARVE_SHARE * a1) | ((a1 - a2 > 0.0) & (grow <= 8))
             for j in np.flatnonzero(keep).tolist():
                 known[todo[int(which[j])]] = k2[j]
-    return MapState(tuple(known), prev.updates + 1)
+    return MapState(tuple(known), prev.updates + 1, tuple(carved_at))
 
 
 class ShadowMapping:
@@ -493,8 +529,9 @@ class ShadowMapping:
     (and the supervisor's forgotten neighbourhood) at every update.
     """
 
-    def __init__(self, obstacles: tuple[Obstacle, ...], range_m: float, period_s: float = 0.2,
-                 cell_m: float = 2000.0) -> None:
+    def __init__(
+        self, obstacles: tuple[Obstacle, ...], range_m: float, period_s: float = 0.2, cell_m: float = 2000.0
+    ) -> None:
         self.model = SensorModel(tuple(obstacles), range_m)
         self.period_s = period_s
         self.cell_m = cell_m
@@ -543,6 +580,7 @@ class ShadowMapping:
             g = k
             if isinstance(self.model.obstacles[i], Wall):
                 g = self.model.obstacles[i].shape(1.0e5)
-            feats.append({"type": "Feature", "properties": {"obstacle_index": i},
-                          "geometry": shapely.geometry.mapping(g)})
+            feats.append(
+                {"type": "Feature", "properties": {"obstacle_index": i}, "geometry": shapely.geometry.mapping(g)}
+            )
         return {"type": "FeatureCollection", "features": feats}

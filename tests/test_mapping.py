@@ -206,3 +206,20 @@ def test_the_published_world_contains_the_current_knowledge() -> None:
             if g is not None:
                 pub = unary_union([SPoly(p.points) for p in world.obstacles if p.obstacle_index == i])
                 assert pub.buffer(1e-6).contains(g)
+
+
+def test_an_approximation_is_carved_again_only_once_its_view_has_changed() -> None:
+    """Seen again from nearly the same bearing the carve is skipped (sound: it keeps more); later it is carved."""
+    from avoidd.mapping import CARVE_MIN_VIEW_CHANGE_RAD
+
+    obs = (_star(2000.0, 0.0, 300.0, 40, [0.2, 0.9, 0.5]),)
+    model = SensorModel(obs, 2500.0)
+    s1 = observe(model, observe(model, MapState((None,)), 0.0, -200.0), 0.0, 0.0)
+    gap = 2000.0 - 300.0 * 1.2
+    near = observe(model, s1, 0.5 * CARVE_MIN_VIEW_CHANGE_RAD * gap, 0.0)
+    assert near.known[0] is s1.known[0] and near.carved_at == s1.carved_at
+    moved = observe(model, s1, 0.0, 4.0 * CARVE_MIN_VIEW_CHANGE_RAD * gap)
+    assert moved.carved_at[0] == (0.0, 4.0 * CARVE_MIN_VIEW_CHANGE_RAD * gap)
+    assert moved.known[0].area < s1.known[0].area
+    for st_ in (s1, near, moved):
+        assert st_.known[0].buffer(1e-6).contains(SPoly(obs[0].points))
