@@ -27,6 +27,7 @@ from avoidd.vehicle import DelayLine, VehicleState, arc, wrap_angle
 from avoidd.world import KnownWorld
 
 TRAJECTORY_HEADER = ("t", "x", "y", "theta", "mode", "omega_cmd")
+PATH_COARSE = 8  # path_clearance_m measures every this-many-th sample first
 
 
 @dataclass(frozen=True)
@@ -101,7 +102,12 @@ class SimulationResult:
 
 
 def path_clearance_m(world: KnownWorld, xs: np.ndarray, ys: np.ndarray) -> float:
-    """min over samples and obstacles of d_Q(sample), vectorised per obstacle over the samples near it."""
+    """min over samples and obstacles of d_Q(sample), vectorised per obstacle over the samples near it.
+
+    Exact, with less work: d_Q is 1-Lipschitz, so a sample is at least d_Q(S) - |P - S| from the
+    obstacle for any measured sample S; every PATH_COARSE-th sample is measured first, and only
+    the samples whose bound from the nearest of those could beat the minimum are measured too.
+    """
     best = math.inf
     if len(xs) == 0:
         return best
@@ -112,10 +118,21 @@ def path_clearance_m(world: KnownWorld, xs: np.ndarray, ys: np.ndarray) -> float
             near = (xs >= b[0] - best) & (xs <= b[2] + best) & (ys >= b[1] - best) & (ys <= b[3] + best)
             if not near.any():
                 continue
-            d = o.distances(xs[near], ys[near])
+            px, py = xs[near], ys[near]
         else:
-            d = o.distances(xs, ys)
-        best = min(best, float(np.min(d)))
+            px, py = xs, ys
+        n = len(px)
+        if n <= 4 * PATH_COARSE:
+            best = min(best, float(np.min(o.distances(px, py))))
+            continue
+        coarse = np.arange(0, n, PATH_COARSE)
+        dc = o.distances(px[coarse], py[coarse])
+        best = min(best, float(np.min(dc)))
+        j = np.minimum(np.rint(np.arange(n) / PATH_COARSE).astype(np.intp), len(coarse) - 1)
+        sx, sy = px[coarse][j], py[coarse][j]
+        cand = dc[j] - np.hypot(px - sx, py - sy) < best
+        if cand.any():
+            best = min(best, float(np.min(o.distances(px[cand], py[cand]))))
     return best
 
 
