@@ -121,8 +121,11 @@ class Emulator:
                 for buf in self.link.poll(now):
                     for endpoint in self._endpoints:
                         endpoint.send(buf)
-                wake_s = next_wake_s(wake_s, self._tick_s(), now)
-                await self.clock.sleep(wake_s - self.now_s())
+                if now >= wake_s:
+                    wake_s = next_wake_s(wake_s, self._tick_s(), now)
+                # Woken when a message is due, too: a pass a little early for it would send it a whole
+                # pass late (a 40 ms gap in a 50 Hz stream).
+                await self.clock.sleep(min(wake_s, self.link.next_due_s(now)) - self.now_s())
         finally:
             for endpoint in self._endpoints:
                 endpoint.close()

@@ -199,6 +199,11 @@ class VehicleLink:
                 self._due_s[name] = due if due > now_s else now_s + interval
         return self._outbox.take()
 
+    def next_due_s(self, now_s: float) -> float:
+        """When the next periodic message is due (`now_s` for a stream not yet scheduled; inf for none)."""
+        dues = [self._due_s.get(n, now_s) for n, i in self.intervals_s.items() if i is not None]
+        return min(dues, default=math.inf)
+
     # -- dispatch ---------------------------------------------------------------------------------------
     def _dispatch(self, msg: mavlink.MAVLink_message, now_s: float) -> None:
         kind = msg.get_type()
@@ -307,13 +312,15 @@ class VehicleLink:
         name = next((n for n, i in STREAMS.items() if i == msg_id), None)
         if name is None or not math.isfinite(interval_us):
             return mavlink.MAV_RESULT_DENIED
+        before = self.intervals_s[name]
         if interval_us < 0:
             self.intervals_s[name] = None
         elif interval_us == 0:
             self.intervals_s[name] = self._defaults[name]
         else:
             self.intervals_s[name] = max(interval_us * 1e-6, 1e-3)
-        self._due_s.pop(name, None)
+        if self.intervals_s[name] != before:  # a new rate starts now; the same rate asked again keeps its phase
+            self._due_s.pop(name, None)
         return mavlink.MAV_RESULT_ACCEPTED
 
     def _on_set_mode(self, m: mavlink.MAVLink_message, now_s: float) -> None:
