@@ -61,6 +61,7 @@ HEARTBEAT_LISTEN_HZ = 10.0
 CONTROL_QUEUE = 64
 PARAM_TIMEOUT_S = 10.0
 REPORT_EVERY_S = 10.0
+TELEMETRY_LOCK_SLACK = 0.25  # of a period: how long past a period a new position may still stand for it
 
 
 class Clock(Protocol):
@@ -344,28 +345,31 @@ class Service:
         )
 
     async def _metronome(self) -> None:
-        """The rate's floor: at each deadline d_k = d_0 + k P it wakes the tick if none ran in (d_(k-1), d_k].
+        """The rate's floor: period k is (d_(k-1), d_k] with d_k = d_0 + k P; one tick stands for each.
 
-        The deadlines are absolute (the next one is the last plus one period, never the last tick plus
-        one period), so at least tick_hz ticks run however late each wake-up is: sleeping a period after
-        each tick made the rate drift below tick_hz (47 Hz for 50 at 1x), and locked to a slower
-        telemetry stream it was that stream's rate. A wake-up a whole period late or more (the loop was
-        blocked) skips ahead to the current period; the periods skipped without a tick are counted in
-        `overruns`.
+        At d_k + slack (TELEMETRY_LOCK_SLACK periods: a position arriving that late still stands for
+        period k, so that telemetry at the tick rate whose arrivals straddle d_k is ticked on once per
+        position, never beside a metronome tick) it wakes the tick if none stood for period k. The
+        deadlines are absolute (the last one plus one period, never the last tick plus one period), so
+        at least tick_hz ticks run however late each wake-up is: sleeping a period after each tick made
+        the rate drift below tick_hz (47 Hz for 50 at 1x), and locked to a slower telemetry stream it
+        was that stream's rate. A wake-up a whole period late or more (the loop was blocked) skips
+        ahead to the current period; the periods skipped without a tick are counted in `overruns`.
         """
         period = self.cfg.tick_s
+        slack = TELEMETRY_LOCK_SLACK * period
         self._grid_start_s = start = self.clock.now_s()
         k = 1
         while True:
-            due = start + k * period  # computed afresh, not summed: no rounding drift
-            while (delay := due - self.clock.now_s()) > 0.0:
+            check = start + k * period + slack  # computed afresh, not summed: no rounding drift
+            while (delay := check - self.clock.now_s()) > 0.0:
                 await self.clock.sleep(delay)
-            behind = math.floor((self.clock.now_s() - due) / period)
+            behind = math.floor((self.clock.now_s() - check) / period)
             if behind > 0:
                 if self._served:  # nothing is missed before the first tick
                     self.overruns += missed_periods(k, behind, self._served)
                 k += behind
-            if k not in self._served:  # period k had no tick: the one it was owed runs now
+            if k not in self._served:  # no tick stood for period k: the one it is owed runs now
                 self._owed = k
                 self._tick_wake.set()
             k += 1
@@ -374,27 +378,30 @@ class Service:
         """The control tick: on each new position, and on the metronome's grid when none came for a period.
 
         Ticking on arrival keeps the position-to-setpoint latency to the tick's own run time when the
-        autopilot streams at about the tick rate, instead of up to one period; a second position within
-        half a period of the last one ticked on waits (positions in a burst are not each ticked on).
-        The metronome makes the rate at least tick_hz whatever the telemetry's rate.
+        autopilot streams at about the tick rate, instead of up to one period; a position received
+        within half a period of the last one a tick used waits (positions in a burst are not each
+        ticked on; measured between receptions, not from the tick, which may have run later on the
+        metronome). The metronome makes the rate at least tick_hz whatever the telemetry's rate.
         """
         self.controller = c = await self._make_controller()
         half = 0.5 * self.cfg.tick_s
-        last_position_s = -math.inf  # the last tick on a new position
+        last_position_rx_s = -math.inf  # the reception of the last position a tick used
         next_report = self.clock.now_s() + REPORT_EVERY_S
         while True:
             await self._tick_wake.wait()
             self._tick_wake.clear()
             now = self.clock.now_s()
-            on_position = self._position_pending and now - last_position_s >= half
+            pos = self.telemetry.position
+            rx_s = pos.rx_s if pos is not None else -math.inf
+            on_position = self._position_pending and rx_s - last_position_rx_s >= half
             owed = self._owed
             if not on_position and owed is None:
                 continue
             if self._position_pending:
-                last_position_s = now
+                last_position_rx_s = rx_s
             # A tick the metronome woke stands for the period it was owed to however late it runs, so
             # that the period it runs in still gets its own (a late tick must not stand for two).
-            self._served.append(owed if owed is not None else self._period_of(now))
+            self._served.append(owed if owed is not None else self._period_for(now))
             self._position_pending, self._owed = False, None
             if self._world_slot is not None:  # a knowledge update finished since the last tick: swap it in
                 c.set_world(self._world_slot)
@@ -417,9 +424,12 @@ class Service:
                 next_report = now + REPORT_EVERY_S
                 self._report(now, report)
 
-    def _period_of(self, t_s: float) -> int:
-        """k such that t_s is in (d_(k-1), d_k] of the metronome's grid."""
-        return math.ceil((t_s - self._grid_start_s) / self.cfg.tick_s)
+    def _period_for(self, t_s: float) -> int:
+        """The period a tick at t_s stands for: its own, (d_(k-1), d_k], or the one before within the slack."""
+        period = self.cfg.tick_s
+        k = math.ceil((t_s - self._grid_start_s) / period)
+        late_s = t_s - (self._grid_start_s + (k - 1) * period)  # past the end of period k - 1
+        return k - 1 if late_s <= TELEMETRY_LOCK_SLACK * period and k - 1 not in self._served else k
 
     def _notify(self, now: float, report: TickReport) -> None:
         """Tell systemd: ready once the autopilot is heard, the watchdog from here, the mode and link state."""

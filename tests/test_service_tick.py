@@ -62,16 +62,28 @@ def tick_service(clock: VirtualClock) -> tuple[Service, list[float]]:
     return svc, ticks
 
 
-async def run_ticks(clock: VirtualClock, svc: Service, end_s: float, position_period_s: float | None = None) -> None:
-    """The metronome and the tick (and positions every position_period_s) for end_s of virtual time."""
+async def run_ticks(
+    clock: VirtualClock,
+    svc: Service,
+    end_s: float,
+    position_period_s: float | None = None,
+    phase: float = 0.5,
+    jitter_s: float = 0.0,
+    delays_s: dict[int, float] | None = None,
+) -> None:
+    """The metronome and the tick for end_s of virtual time, and positions every position_period_s.
+
+    The positions are on the autopilot's own grid, `phase` periods before the daemon's (the phase is
+    arbitrary), each one `jitter_s` early or late in turn, position k delays_s[k] later.
+    """
 
     async def positions() -> None:
         assert position_period_s is not None
         k = 0
         while True:
             k += 1
-            # On the autopilot's own grid, half a period off the daemon's (the phase is arbitrary).
-            await clock.sleep((k - 0.5) * position_period_s - clock.now_s())
+            late_s = (-1) ** k * jitter_s + (delays_s or {}).get(k, 0.0)
+            await clock.sleep((k - phase) * position_period_s + late_s - clock.now_s())
             svc._on_event(Position(0.0, 0.0, 10.0, 0.0, int(1e3 * clock.now_s()), "global"), clock.now_s())
 
     tasks = [asyncio.create_task(svc._metronome()), asyncio.create_task(svc._tick())]
@@ -105,14 +117,19 @@ async def test_the_tick_runs_at_least_at_tick_hz(lateness_periods: float, positi
 
 
 @pytest.mark.asyncio
-async def test_positions_at_the_tick_rate_are_ticked_on_and_no_more() -> None:
+@pytest.mark.parametrize(
+    ("phase", "jitter_periods"),
+    [(0.5, 0.0), (0.0, 0.1), (0.05, 0.2), (0.9, 0.05)],  # arrivals straddling the daemon's deadlines too
+)
+async def test_positions_at_the_tick_rate_are_ticked_on_and_no_more(phase: float, jitter_periods: float) -> None:
     """Telemetry at the tick rate: every tick is on a new position, none is added by the metronome."""
     clock = VirtualClock()
     svc, ticks = tick_service(clock)
-    await run_ticks(clock, svc, 10.0, PERIOD_S * 1.0001)  # a hair slower than the grid, as a real autopilot
+    # A hair slower than the grid, as a real autopilot's clock.
+    await run_ticks(clock, svc, 10.0, PERIOD_S * 1.0001, phase, jitter_periods * PERIOD_S)
     rx = [round(t, 9) for t in ticks]
     assert 10.0 / PERIOD_S - 2 <= len(ticks) <= 10.0 / PERIOD_S * 1.01
-    assert all(b - a > 0.9 * PERIOD_S for a, b in itertools.pairwise(rx))  # no metronome tick in between
+    assert all(b - a > (0.9 - 2 * jitter_periods) * PERIOD_S for a, b in itertools.pairwise(rx))  # none between
 
 
 @pytest.mark.asyncio
@@ -146,3 +163,25 @@ async def test_a_blocked_loop_counts_the_periods_it_skipped_and_does_not_burst()
 )
 def test_missed_periods(first: int, behind: int, served: list[int], missed: int) -> None:
     assert missed_periods(first, behind, served) == missed
+
+
+@pytest.mark.asyncio
+async def test_positions_just_after_a_late_metronome_are_still_ticked_on() -> None:
+    """Every wake-up 0.3 periods late, positions a little after the metronome's: each is ticked on at once.
+
+    One position comes late, 0.4 periods before the next, which waits (half a period) and is used by
+    the metronome's tick just before the one after it arrives. Measured from that tick instead of
+    between receptions, the half-period wait held off every position after it for good.
+    """
+    clock = VirtualClock(lambda t: 0.3 * PERIOD_S)
+    svc, _ = tick_service(clock)
+    at_reception: list[bool] = []
+
+    def on_tick(report: object) -> None:
+        pos = svc.telemetry.position
+        at_reception.append(pos is not None and pos.rx_s == clock.now_s())
+
+    svc.on_tick = on_tick
+    await run_ticks(clock, svc, 10.0, PERIOD_S, phase=-0.3, delays_s={100: 0.6 * PERIOD_S})
+    assert len(at_reception) <= 10.0 / PERIOD_S + 3
+    assert sum(at_reception) >= 0.98 * len(at_reception)
