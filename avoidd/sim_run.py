@@ -143,9 +143,7 @@ def read_emulator_trajectory(path: Path) -> list[Row]:
     ]  # fmt: skip
 
 
-def _sim_config(
-    sc: Scenario, scenario_path: str, origin: tuple[float, float, float], autopilot: str, vtype: str
-):  # type: ignore[no-untyped-def]
+def _sim_config(sc: Scenario, scenario_path: str, origin: tuple[float, float, float], autopilot: str, vtype: str):  # type: ignore[no-untyped-def]
     doc = {
         "connection": "udpin:127.0.0.1:0",
         "autopilot": {"flavour": autopilot, "type": vtype, "sysid": 1, "compid": 1},
@@ -275,6 +273,9 @@ async def _until_done(  # type: ignore[no-untyped-def]
                 if p.time_boot_ms / 1000.0 > sc.max_time_s:  # type: ignore[union-attr]
                     break
                 if math.hypot(tx - p.x_m, ty - p.y_m) <= sc.arrival_radius_m:  # type: ignore[union-attr]
+                    # Telemetry comes from the emulator's physics substeps, its trajectory keeps one
+                    # row per scenario step: let it record the step that holds the arrival too.
+                    await clock.sleep(2.0 * sc.limits.step_s)
                     break
             await clock.sleep(sc.limits.step_s)
         if proc.returncode is not None:
