@@ -20,9 +20,12 @@ Each tick, given the measured state at time t:
    clearance when both are).
 4. The maneuver. In avoid_left the command is the mission's own turn rate
    when the left maneuver stays viable under it, and otherwise the turn rate
-   closest to it (bisected towards omega_max) that keeps the left maneuver
-   viable. So the vehicle turns only as far as it must and then skirts the
-   obstacle at the margin instead of flying a full circle beside it.
+   closest to it (regula falsi towards omega_max, from last tick's bracket)
+   that keeps the left maneuver viable, moving towards the mission's rate by
+   at most SKIRT_SLEW omega_max per tick (the delay would otherwise make it
+   chatter left and right). So the vehicle turns only as far as it must and
+   then skirts the obstacle at the margin instead of flying a full circle
+   beside it.
    When the mission command keeps the *other* maneuver viable and not
    this one, the maneuver hands over to the other side and the mission flies
    on: holding a full circle beside an obstacle while a way out exists is the
@@ -38,6 +41,13 @@ Each tick, given the measured state at time t:
    progresses instead of circling.
 6. Hysteresis on L and R: a maneuver that failed counts as failed until its
    clearance exceeds `hysteresis_m`, so fail modes do not flicker.
+7. Memos that only save work (each decides exactly as a fresh measurement
+   would; tests/test_supervisor.py checks it): every distance is 1-Lipschitz
+   in the point it is measured from, so a clearance measured at one maneuver
+   centre bounds it at the next (`_bounded`), an obstacle within reach stays
+   within reach, a free disc stays free, and a convex obstacle in condition
+   C's band keeps the side of its nearest point (`guards.band_risk`) while
+   the vehicle has not moved far enough to change them.
 """
 
 from __future__ import annotations
