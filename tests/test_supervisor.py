@@ -240,14 +240,16 @@ def test_band_risk_agrees_with_a_fresh_collision_risk(shape, x0, y0, dx, dy, hea
         assert told == (d < math.inf)
 
 
-@pytest.mark.parametrize(("shape", "answers"), [("circle", True), ("square", True), ("star", False)])
-def test_band_risk_answers_for_convex_obstacles_only(shape: str, answers: bool) -> None:
+@pytest.mark.parametrize(("shape", "convex"), [("circle", True), ("square", True), ("star", False)])
+def test_band_risk_answers_from_the_box_or_a_convex_nearest_point(shape: str, convex: bool) -> None:
     rc = THESIS.turn_radius_m
     world = _one_obstacle_world(shape)
-    p0 = VehicleState(-3.0 * rc, 0.0, 0.0)  # heading at it, 2.x r_c away: in the band
+    p0 = VehicleState(-3.0 * rc, 0.0, 0.0)  # 2.x r_c away: in the band
     d0, free, band = collision_risk(world, (0,), p0, rc, 1.5 * rc, 0.5 * rc)
     assert d0 < math.inf and len(band) == 1
-    told = band_risk(p0.x_m, p0.y_m, free, band, VehicleState(p0.x_m + 3.0, 0.0, 0.001), rc, 1.5 * rc)
-    assert told is (True if answers else None)
-    away = band_risk(p0.x_m, p0.y_m, free, band, VehicleState(p0.x_m - 3.0, 0.0, math.pi), rc, 1.5 * rc)
-    assert away is (False if answers else None)
+    # Heading straight at it (the whole box ahead) or away (none of it ahead): any obstacle.
+    assert band_risk(p0.x_m, p0.y_m, free, band, VehicleState(p0.x_m + 3.0, 0.0, 0.001), rc, 1.5 * rc) is True
+    assert band_risk(p0.x_m, p0.y_m, free, band, VehicleState(p0.x_m - 3.0, 0.0, math.pi), rc, 1.5 * rc) is False
+    # Heading past it (the box across the vehicle's beam): only a convex obstacle's nearest point tells.
+    past = band_risk(p0.x_m, p0.y_m, free, band, VehicleState(p0.x_m + 0.5, 3.0, math.radians(80.0)), rc, 1.5 * rc)
+    assert past is (True if convex else None)

@@ -55,8 +55,8 @@ def clearance(world: KnownWorld, idx: Sequence[int], cx: float, cy: float, radiu
 
 
 # One obstacle in the heading test's band (beyond reach, within 4 r_c), as measured from a
-# point: (its distance, its nearest point x, y, whether it is convex).
-BandEntry = tuple[float, float, float, bool]
+# point: (its distance, its nearest point x, y, whether it is convex, its box).
+BandEntry = tuple[float, float, float, bool, tuple[float, float, float, float]]
 
 
 def collision_risk(
@@ -107,7 +107,7 @@ def collision_risk(
         if d <= reach_m:
             return d, 0.0, ()
         if d <= look:
-            band.append((d, qx, qy, o.convex))
+            band.append((d, qx, qy, o.convex, bounds_of(i)))
             if (qx - x) * ch + (qy - y) * sh > 0.0:  # theta^T R > 0: moving towards it
                 heading_at = d
         elif d < free:
@@ -128,9 +128,11 @@ def band_risk(
 
     With P moved by D from (x0, y0): every distance moved by at most D, so no
     obstacle came within reach or into the band while each stays clear of
-    those bounds by more than D; and the nearest point of a convex set moves
-    by at most D, so theta^T R keeps its sign while |theta^T (Q0 - P)| > D.
-    A non-convex obstacle in the band is measured again.
+    those bounds by more than D. The nearest point lies in the obstacle's
+    box, so when the whole box is ahead of P (or none of it is), so is the
+    nearest point; and the nearest point of a convex set moves by at most D,
+    so theta^T R keeps its sign while |theta^T (Q0 - P)| > D. Otherwise the
+    obstacle is measured again.
     """
     look = 4.0 * turn_radius_m
     x, y = state.x_m, state.y_m
@@ -139,8 +141,17 @@ def band_risk(
         return None
     ch, sh = math.cos(state.heading_rad), math.sin(state.heading_rad)
     toward = False
-    for d, qx, qy, convex in band:
-        if not convex or d - d_moved <= reach_m or d + d_moved > look:
+    for d, qx, qy, convex, (bx0, by0, bx1, by1) in band:
+        if d - d_moved <= reach_m or d + d_moved > look:
+            return None
+        # theta^T (X - P) over the box: the sum of its extremes along x and along y.
+        ax, bx, ay, by = (bx0 - x) * ch, (bx1 - x) * ch, (by0 - y) * sh, (by1 - y) * sh
+        if (ax if ax < bx else bx) + (ay if ay < by else by) > 0.0:
+            toward = True  # the whole box ahead
+            continue
+        if (ax if ax > bx else bx) + (ay if ay > by else by) <= 0.0:
+            continue  # none of it ahead
+        if not convex:
             return None
         ahead = (qx - x) * ch + (qy - y) * sh
         if ahead > d_moved:
