@@ -152,6 +152,7 @@ class Service:
         self._first_failure_s: float | None = None
         self._control: collections.deque[bytes] = collections.deque(maxlen=CONTROL_QUEUE)
         self._setpoint: tuple[bytes, float, float] | None = None  # (frame, tick time, position rx time)
+        self._setpoint_mode: int | None = None  # the autopilot's mode the tick that made it had heard
         self._send_wake = asyncio.Event()
         self._tick_wake = asyncio.Event()
         # The metronome's grid d_k = start + k P; period k is (d_(k-1), d_k]. `_served` holds the periods
@@ -250,6 +251,9 @@ class Service:
             tel.attitude = Sample(ev, now)
         elif isinstance(ev, Heartbeat):
             tel.heartbeat = Sample(ev, now)
+            if self._setpoint is not None and ev.custom_mode != self._setpoint_mode:
+                # Decided before this mode change was heard (the pilot's switch, say): never sent.
+                self._setpoint = None
         elif isinstance(ev, Home):
             if self.conn.origin is None:
                 self.conn.origin = ev.local_origin()
@@ -416,6 +420,8 @@ class Service:
                     self.backend.put(c.limits.speed_m_s, cmd.turn_rate_rad_s, now, pos.rx_s if pos else now)
                 else:
                     self._setpoint = (self._encode(cmd), now, pos.rx_s if pos is not None else now)
+                    hb = self.telemetry.heartbeat
+                    self._setpoint_mode = hb.value.custom_mode if hb is not None else None  # type: ignore[union-attr]
                     self._send_wake.set()
             if self.on_tick is not None:
                 self.on_tick(report)
