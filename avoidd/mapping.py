@@ -473,11 +473,13 @@ def observe(model: SensorModel, prev: MapState, x: float, y: float) -> MapState:
     known = list(prev.known)
     _known_walls(model, known, v.near)
     clip = []
+    seen = [i for i in v.boxes if known[i] is not None]
+    seen_box = shapely.bounds(np.array([known[i] for i in seen], dtype=object)).tolist()
+    seen_bounds = dict(zip(seen, seen_box, strict=True))
     for i, bx in v.boxes.items():
-        k = known[i]
-        if k is None:
+        if known[i] is None:
             known[i] = shapely_box(*bx)
-        elif not _within(k.bounds, bx):
+        elif not _within(tuple(seen_bounds[i]), bx):
             clip.append(i)
     if clip:  # the approximations not yet inside their new box, intersected in one call
         cut = shapely.intersection(
@@ -487,15 +489,17 @@ def observe(model: SensorModel, prev: MapState, x: float, y: float) -> MapState:
             known[i] = g
     carved_at = list(prev.carved_at) if prev.carved_at else [None] * len(known)
     todo = []
-    for i, k in enumerate(known):
-        if k is None or model.is_wall[i] or k.is_empty:
+    live = [i for i, k in enumerate(known) if k is not None and not model.is_wall[i]]
+    live_geoms = np.array([known[i] for i in live], dtype=object)
+    live_bounds = shapely.bounds(live_geoms).tolist()
+    for i, b, empty in zip(live, live_bounds, shapely.is_empty(live_geoms).tolist(), strict=True):
+        if empty:
             continue
         last = carved_at[i]
-        if last is not None and k is prev.known[i]:
+        if last is not None and known[i] is prev.known[i]:
             # Seen from nearly where it was last carved from (every point of it within
             # CARVE_MIN_VIEW_CHANGE_RAD of the bearing it had then), the view of it has hardly
             # changed: skipping the carve keeps more than the obstacle, which is sound.
-            b = k.bounds
             gap = math.hypot(max(b[0] - x, 0.0, x - b[2]), max(b[1] - y, 0.0, y - b[3]))
             if math.hypot(x - last[0], y - last[1]) < CARVE_MIN_VIEW_CHANGE_RAD * gap:
                 continue

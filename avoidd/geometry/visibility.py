@@ -139,12 +139,12 @@ class Fan:
         on_rim = np.empty(2 * m, dtype=bool)
         on_rim[0::2], on_rim[1::2] = r0 >= self.rim, r1 >= self.rim
         ray_uniform = np.empty(2 * m, dtype=bool)
-        ray_uniform[0::2], ray_uniform[1::2] = self.uniform, np.roll(self.uniform, -1)
+        ray_uniform[0::2], ray_uniform[1::2] = self.uniform, _roll(self.uniform, -1)
         # A rim point between two rim points goes (off the uniform rays); one beside a radial step stays,
         # so the fan's side along a shadow stays on the ray.
-        keep = ~(on_rim & np.roll(on_rim, 1) & np.roll(on_rim, -1)) | ray_uniform
+        keep = ~(on_rim & _roll(on_rim, 1) & _roll(on_rim, -1)) | ray_uniform
         one = (self.arg_lo == self.arg_hi) & (self.arg_lo >= 0)
-        nxt = np.roll(np.arange(m), -1)
+        nxt = _roll(np.arange(m), -1)
         mi = np.flatnonzero(one & one[nxt] & (self.arg_lo == self.arg_lo[nxt]))
         keep[2 * mi + 1] = False
         keep[(2 * mi + 2) % (2 * m)] = False
@@ -185,6 +185,11 @@ class Fan:
                       m + np.searchsorted(self.theta[:m], hi - 2.0 * math.pi, side="right") - 1)
         return k0 - 1, k1 + 1
 
+
+
+def _roll(a: np.ndarray, k: int) -> np.ndarray:
+    """np.roll(a, k) of a 1-D array for k = 1 or -1, without np.roll's generic (slow) path."""
+    return np.concatenate((a[-1:], a[:-1])) if k == 1 else np.concatenate((a[1:], a[:1]))
 
 def visibility_fan(
     ax: FloatArray, ay: FloatArray, bx: FloatArray, by: FloatArray, x: float, y: float, cap: float,
@@ -233,17 +238,17 @@ def visibility_fan(
             f = ok & (v == rho[km]) & (v < cap)  # an exact value attaining the least: A (or B) is on that edge
             arg[km[f]] = rep[f]
         # First hits: ray k is the lo end of wedge k and the hi end of wedge k - 1.
-        prev_hi, prev_arg = np.roll(rho_hi, 1), np.roll(arg_hi, 1)
+        prev_hi, prev_arg = _roll(rho_hi, 1), _roll(arg_hi, 1)
         first_lo = rho_lo <= prev_hi
         hit_edge = np.where(first_lo, arg_lo, prev_arg)
         hit_d = np.where(hit_edge >= 0, np.minimum(rho_lo, prev_hi), np.inf)
     # On each ray, two nearly equal ends (one vertex seen through its two edges) become one point, the
     # nearer: lowering an end keeps the argument, and a sub-nanometre radial step would be a spike.
-    nxt_lo = np.roll(rho_lo, -1)
+    nxt_lo = _roll(rho_lo, -1)
     same = np.abs(rho_hi - nxt_lo) <= 1e-9 * np.maximum(rho_hi, 1.0)
     low = np.minimum(rho_hi, nxt_lo)
     rho_hi = np.where(same, low, rho_hi)
-    rho_lo = np.where(np.roll(same, 1), np.roll(low, 1), rho_lo)
+    rho_lo = np.where(_roll(same, 1), _roll(low, 1), rho_lo)
     shrink = 1.0 - REL_MARGIN
     rim = cap * shrink - ABS_MARGIN
     return Fan(x, y, theta, rho_lo * shrink - ABS_MARGIN, rho_hi * shrink - ABS_MARGIN, hit_d, hit_edge, uniform, rim,
