@@ -4,7 +4,8 @@ trio's habits: every task is a child of one `asyncio.TaskGroup`, so a task
 that fails cancels its siblings and `run()` raises (the command line exits
 non-zero and systemd restarts the service); telemetry goes into latest-value
 slots (a slow tick reads the newest sample, never a backlog); the setpoint
-is a latest-value slot too, mode requests and heartbeats a bounded queue;
+goes out from the tick that decided it (no heartbeat heard in between can
+make it stale), mode requests and heartbeats through a bounded queue;
 deadlines are `asyncio.timeout`; time comes from an injectable clock
 (`now_s()` and `async sleep(s)`, `time.monotonic` by default, K times faster
 for `--speedup`). The `finally` leaves the vehicle safe: a zero turn-rate
@@ -151,8 +152,6 @@ class Service:
         self.send_failures = 0
         self._first_failure_s: float | None = None
         self._control: collections.deque[bytes] = collections.deque(maxlen=CONTROL_QUEUE)
-        self._setpoint: tuple[bytes, float, float] | None = None  # (frame, tick time, position rx time)
-        self._setpoint_mode: int | None = None  # the autopilot's mode the tick that made it had heard
         self._send_wake = asyncio.Event()
         self._tick_wake = asyncio.Event()
         # The metronome's grid d_k = start + k P; period k is (d_(k-1), d_k]. `_served` holds the periods
@@ -251,9 +250,6 @@ class Service:
             tel.attitude = Sample(ev, now)
         elif isinstance(ev, Heartbeat):
             tel.heartbeat = Sample(ev, now)
-            if self._setpoint is not None and ev.custom_mode != self._setpoint_mode:
-                # Decided before this mode change was heard (the pilot's switch, say): never sent.
-                self._setpoint = None
         elif isinstance(ev, Home):
             if self.conn.origin is None:
                 self.conn.origin = ev.local_origin()
@@ -419,10 +415,11 @@ class Service:
                 if self.backend is not None:
                     self.backend.put(c.limits.speed_m_s, cmd.turn_rate_rad_s, now, pos.rx_s if pos else now)
                 else:
-                    self._setpoint = (self._encode(cmd), now, pos.rx_s if pos is not None else now)
-                    hb = self.telemetry.heartbeat
-                    self._setpoint_mode = hb.value.custom_mode if hb is not None else None  # type: ignore[union-attr]
-                    self._send_wake.set()
+                    # Sent here, not handed to the send task: a heartbeat received in between (the
+                    # pilot's switch out of guided) would have found it decided and still going out.
+                    self._write_control()  # this tick's mode request first
+                    if self._write(self._encode(cmd)):
+                        self._sent(now, pos.rx_s if pos is not None else now)
             if self.on_tick is not None:
                 self.on_tick(report)
             self._notify(now, report)
@@ -518,11 +515,11 @@ class Service:
         while True:
             await self._send_wake.wait()
             self._send_wake.clear()
-            while self._control:
-                self._write(self._control.popleft())
-            sp, self._setpoint = self._setpoint, None
-            if sp is not None and self._write(sp[0]):
-                self._sent(sp[1], sp[2])
+            self._write_control()
+
+    def _write_control(self) -> None:
+        while self._control:
+            self._write(self._control.popleft())
 
     def _sent(self, tick_s: float, rx_s: float) -> None:
         """A setpoint went out: its latency from the tick and from the position it answers."""
