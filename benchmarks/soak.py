@@ -127,7 +127,7 @@ class TickWatch:
     @property
     def short_of_rate(self) -> float:
         """Ticks fewer than the rate's, from the first tick to the last (0 when at or above the rate)."""
-        return max(0.0, self.expected - self.ticks)
+        return float(max(0, math.floor(self.expected - self.ticks)))  # whole ticks
 
     def __call__(self, report: TickReport) -> None:
         now = self.clock.now_s()
