@@ -59,6 +59,7 @@ non-convex polygon and cannot be rebuilt at every update.
 from __future__ import annotations
 
 import math
+from collections.abc import Collection
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -297,7 +298,7 @@ def _carve(k: BaseGeometry, free: BaseGeometry) -> BaseGeometry:
     return k
 
 
-def _known_walls(model: SensorModel, known: list[BaseGeometry | None], near: list[int] | set[int]) -> None:
+def _known_walls(model: SensorModel, known: list[BaseGeometry | None], near: Collection[int]) -> None:
     for i, o in enumerate(model.obstacles):
         if isinstance(o, Wall) and known[i] is None and i in near:
             known[i] = o.shape(WALL_EXTENT_M)
@@ -487,7 +488,7 @@ def observe(model: SensorModel, prev: MapState, x: float, y: float) -> MapState:
         )
         for i, g in zip(clip, cut.tolist(), strict=True):
             known[i] = g
-    carved_at = list(prev.carved_at) if prev.carved_at else [None] * len(known)
+    carved_at: list[tuple[float, float] | None] = list(prev.carved_at) if prev.carved_at else [None] * len(known)
     todo = []
     live = [i for i, k in enumerate(known) if k is not None and not model.is_wall[i]]
     live_geoms = np.array([known[i] for i in live], dtype=object)

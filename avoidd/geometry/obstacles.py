@@ -458,10 +458,10 @@ class Spline:
                 n *= 2
             err = max(err, seg.chord_error_bound(n))
             xs, ys = seg.sample(n)
-            start = 0 if i == 0 else 1
-            xs_all.extend(xs[start:].tolist())
-            ys_all.extend(ys[start:].tolist())
-            params.extend((i, k / n) for k in range(start, n + 1))
+            first = 0 if i == 0 else 1  # a segment's first sample is the previous one's last
+            xs_all.extend(xs[first:].tolist())
+            ys_all.extend(ys[first:].tolist())
+            params.extend((i, k / n) for k in range(first, n + 1))
         if self.closed:
             xs_all.pop()
             ys_all.pop()

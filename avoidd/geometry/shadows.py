@@ -64,7 +64,7 @@ def visible_edges(ring: Sequence[Point], x: float, y: float) -> list[bool]:
     return out
 
 
-def extrusion_distance(rings: Sequence[Sequence[Point]]) -> float:
+def extrusion_distance(rings: Sequence[Sequence[Point] | np.ndarray]) -> float:
     """The thesis' lower bound on the extrusion distance: the largest distance between any two vertices of the scene."""
     pts = np.array([p for r in rings for p in r], dtype=float)
     if len(pts) < 2:
