@@ -25,8 +25,8 @@ import math
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from typing import Protocol
 
+from avoidd.clock import Clock, MonotonicClock
 from avoidd.config import Config
 from avoidd.conformance import TURN_LIMIT_PARAMS
 from avoidd.control import Command, Controller, Sample, Telemetry, TickReport
@@ -63,22 +63,6 @@ CONTROL_QUEUE = 64
 PARAM_TIMEOUT_S = 10.0
 REPORT_EVERY_S = 10.0
 TELEMETRY_LOCK_SLACK = 0.25  # of a period: how long past a period a new position may still stand for it
-
-
-class Clock(Protocol):
-    def now_s(self) -> float: ...
-
-    async def sleep(self, duration_s: float) -> None: ...
-
-
-class MonotonicClock:
-    """time.monotonic, in seconds; the default clock."""
-
-    def now_s(self) -> float:
-        return time.monotonic()
-
-    async def sleep(self, duration_s: float) -> None:
-        await asyncio.sleep(max(0.0, duration_s))
 
 
 class ServiceError(AvoiddError):

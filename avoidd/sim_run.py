@@ -31,6 +31,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from avoidd.clock import ScaledClock
 from avoidd.config import load_config, parse_config
 from avoidd.control import TickReport
 from avoidd.errors import InputError
@@ -107,20 +108,6 @@ TERMINATE_GRACE_S = 10.0  # wall seconds the emulator gets to write its trajecto
 STARTUP_SLACK_S = 10.0  # scenario seconds past max_time_s before giving up on an emulator that never spoke
 
 
-class ScaledClock:
-    """t = K (t_monotonic - t_created): the daemon's clock under ``--speedup K``."""
-
-    def __init__(self, speedup: float = 1.0) -> None:
-        self.speedup = float(speedup)
-        self._origin_s = time.monotonic()
-
-    def now_s(self) -> float:
-        return (time.monotonic() - self._origin_s) * self.speedup
-
-    async def sleep(self, duration_s: float) -> None:
-        await asyncio.sleep(max(0.0, duration_s) / self.speedup)
-
-
 @dataclass(frozen=True, slots=True)
 class Row:
     """One row of the emulator's trajectory file (core frame, its own clock)."""
@@ -182,9 +169,9 @@ async def fly(
     plot: bool = True,
 ) -> SimOutcome:
     """Fly the scenario over MAVLink against the emulator (a child process); write the outputs; return the result."""
+    clock = ScaledClock(speedup)  # InputError for a speedup that is not a positive number
     sc = load_scenario(scenario_path)
     cfg = _sim_config(sc, scenario_path, SIM_ORIGIN, autopilot, vehicle_type)
-    clock = ScaledClock(speedup)
     out_dir.mkdir(parents=True, exist_ok=True)
     tlog_path, log_path = out_dir / "session.tlog", out_dir / "session.log"
     traj_path = out_dir / "emulator_trajectory.csv"
@@ -325,8 +312,6 @@ def _result(sc: Scenario, rows, modes: list[tuple[float, Mode]], wall_s: float) 
 
 def run_sim(scenario: str, out: str, speedup: float, autopilot: str, vehicle_type: str, plot: bool = True) -> int:
     """``avoidd --sim``: 0 reached with no collision, 1 not, 2 bad input."""
-    if not (math.isfinite(speedup) and speedup > 0.0):
-        raise InputError("--speedup", f"must be a positive number, got {speedup!r}")
     setup_logging("warning")
     try:
         outcome = asyncio.run(
