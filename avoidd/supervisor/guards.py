@@ -31,6 +31,13 @@ def right_center(state: VehicleState, turn_radius_m: float) -> tuple[float, floa
     )
 
 
+def centers(state: VehicleState, turn_radius_m: float) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The left and the right maneuver centres at once (one sine and cosine for both)."""
+    x, y, th = state
+    sx, cy = turn_radius_m * math.sin(th), turn_radius_m * math.cos(th)
+    return (x - sx, y + cy), (x + sx, y - cy)
+
+
 def center(state: VehicleState, turn_radius_m: float, side: int) -> tuple[float, float]:
     """The centre of the left (side = +1) or right (side = -1) maneuver."""
     return left_center(state, turn_radius_m) if side > 0 else right_center(state, turn_radius_m)

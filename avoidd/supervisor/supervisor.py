@@ -56,7 +56,7 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
-from avoidd.supervisor.guards import NO_OBSTACLE_M, BandEntry, band_risk, center, clearance, collision_risk
+from avoidd.supervisor.guards import NO_OBSTACLE_M, BandEntry, band_risk, center, centers, clearance, collision_risk
 from avoidd.supervisor.mission import bearing_rad, point_and_go
 from avoidd.supervisor.modes import TRANSITIONS, Event, Mode
 from avoidd.vehicle import DelayLine, VehicleLimits, VehicleState, arc, fold, predict, wrap_angle
@@ -276,7 +276,7 @@ class Supervisor:
         if avoiding:
             side = 1 if mode is _M_AVOID_LEFT else -1
             plus = arc(eff, u_m, tau, speed)
-            lxy, rxy = _centers(plus, k.rc)
+            lxy, rxy = centers(plus, k.rc)
             checking = t_s >= next_check
             thr = (VIABLE_M, k.release) if checking else (VIABLE_M,)
             if side > 0:
@@ -339,7 +339,7 @@ class Supervisor:
             else:
                 if plus is None:
                     plus = arc(eff, u_m, tau, speed)
-                    lxy, rxy = _centers(plus, k.rc)
+                    lxy, rxy = centers(plus, k.rc)
                 thr_l = (VIABLE_M, k.hysteresis) if mode is _M_FAIL_LEFT else (VIABLE_M,)
                 thr_r = (VIABLE_M, k.hysteresis) if mode is _M_FAIL_RIGHT else (VIABLE_M,)
                 cl, memo_l = self._bounded(memo_l, lxy[0], lxy[1], local, thr_l)
@@ -444,7 +444,8 @@ class Supervisor:
             g0, b0 = last
             c = viable_at(b0)
             if c <= VIABLE_M:
-                bad, bad_c = b0, c
+                # Fails nearer the full turn than `cap`: the cap cannot be the answer.
+                bad, bad_c, capped = b0, c, False
                 if (b0 - g0) * toward > 0.0 and (g0 - full) * toward >= 0.0:
                     c = viable_at(g0)
                     if c > VIABLE_M:
@@ -453,12 +454,7 @@ class Supervisor:
                         bad, bad_c = g0, c
             else:
                 good, good_c = b0, c
-                if capped:
-                    c = viable_at(cap)
-                    if c > VIABLE_M:
-                        return cap, c, cap + toward * tol
-                    bad, bad_c = cap, c
-        elif capped:
+        if capped:
             c = viable_at(cap)
             if c > VIABLE_M:
                 return cap, c, cap + toward * tol
@@ -479,7 +475,7 @@ class Supervisor:
                 w = min(max(w, lo + margin), hi - margin)
             else:
                 w = 0.5 * (good + bad)
-            c = self.side_clearance(arc(eff, w, tau, speed), side, hood, horizon_m)
+            c = viable_at(w)
             if c > VIABLE_M:
                 good, good_c, fg = w, c, c - VIABLE_M
                 if turn == 1:
@@ -526,13 +522,6 @@ class Supervisor:
             state = arc(state, point_and_go(state, self.target, lim, self.arrival_radius_m), dt, speed)
             t += dt
         return True
-
-
-def _centers(state: VehicleState, rc: float) -> tuple[tuple[float, float], tuple[float, float]]:
-    """The left and the right maneuver centres (guards.left_center, right_center) at once."""
-    x, y, th = state
-    sx, cy = rc * math.sin(th), rc * math.cos(th)
-    return (x - sx, y + cy), (x + sx, y - cy)
 
 
 @dataclass(frozen=True, slots=True)
