@@ -489,7 +489,8 @@ def observe(model: SensorModel, prev: MapState, x: float, y: float) -> MapState:
         for i, g in zip(clip, cut.tolist(), strict=True):
             known[i] = g
     carved_at: list[tuple[float, float] | None] = list(prev.carved_at) if prev.carved_at else [None] * len(known)
-    todo = []
+    todo: list[int] = []
+    todo_bounds: list[list[float]] = []
     live = [i for i, k in enumerate(known) if k is not None and not model.is_wall[i]]
     live_geoms = np.array([known[i] for i in live], dtype=object)
     live_bounds = shapely.bounds(live_geoms).tolist()
@@ -505,11 +506,12 @@ def observe(model: SensorModel, prev: MapState, x: float, y: float) -> MapState:
             if math.hypot(x - last[0], y - last[1]) < CARVE_MIN_VIEW_CHANGE_RAD * gap:
                 continue
         todo.append(i)
+        todo_bounds.append(b)
         carved_at[i] = (x, y)
     if todo:
         # All carves in one vectorised pass: the sub-fans, differences, the keep rule.
         ks = np.array([known[i] for i in todo], dtype=object)
-        which, coords, ids = v.rings_over(shapely.bounds(ks))
+        which, coords, ids = v.rings_over(np.array(todo_bounds))
         if len(which):
             k1 = ks[which]
             frees = shapely.polygons(shapely.linearrings(coords, indices=ids))
