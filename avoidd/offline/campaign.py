@@ -34,11 +34,11 @@ from typing import Any
 
 from avoidd.errors import InputError
 from avoidd.files.scenario import Scenario, parse_scenario
-from avoidd.offline.simulate import SimulationResult, simulate
+from avoidd.offline.simulate import SimulationResult, knowledge_for, simulate
 from avoidd.offline.verify import swept_clearance
 from avoidd.offline.worldgen import VEHICLES, random_valid_doc
 
-KINDS = ("known", "sensing", "mixed")
+KINDS = ("known", "sensing", "mixed", "ranges")
 WALL_SHARE = 0.25  # a quarter of the worlds get a wall (a half plane) beside their path
 
 
@@ -53,6 +53,7 @@ class WorldSpec:
     sensing: bool
     time_scale: float = 1.0
     wind_max_m_s: float | None = None  # --wind: the world's steady wind is drawn up to this (and 0.4 U)
+    model: str = "objects"  # the sensing model when sensing: objects (the thesis') or ranges (a lidar)
 
 
 @dataclass(frozen=True)
@@ -65,6 +66,7 @@ class WorldOutcome:
     sensing: bool
     wall: bool
     n_obstacles: int
+    model: str  # "known", or the sensing model: "objects" or "ranges"
     reached: bool
     collided: bool  # by the simulator's own measure or by the independent swept check
     swept_clearance_m: float  # the independent check's clearance (<= 0 is a collision)
@@ -91,7 +93,8 @@ class WorldOutcome:
 def world_specs(
     n: int, seed: int, kind: str, time_scale: float = 1.0, wind_max_m_s: float | None = None
 ) -> list[WorldSpec]:
-    """The campaign's worlds: vehicles in turn; sensing per `kind` (mixed: every other round of three)."""
+    """The campaign's worlds: vehicles in turn; sensing per `kind` (mixed: every other round of three; ranges: all
+    through the simulated lidar, docs/range_sensing.md)."""
     if kind not in KINDS:
         raise InputError("--kind", f"must be one of {', '.join(KINDS)}, got {kind!r}")
     if wind_max_m_s is not None and not (math.isfinite(wind_max_m_s) and wind_max_m_s >= 0.0):
@@ -100,16 +103,17 @@ def world_specs(
     out = []
     for i in range(n):
         rng = random.Random(f"campaign-{seed}-{i}")
-        sensing = kind == "sensing" or (kind == "mixed" and (i // len(names)) % 2 == 1)
+        sensing = kind in ("sensing", "ranges") or (kind == "mixed" and (i // len(names)) % 2 == 1)
+        model = "ranges" if kind == "ranges" else "objects"
         wall = rng.random() < WALL_SHARE
-        out.append(WorldSpec(i, seed + i, names[i % len(names)], wall, sensing, time_scale, wind_max_m_s))
+        out.append(WorldSpec(i, seed + i, names[i % len(names)], wall, sensing, time_scale, wind_max_m_s, model))
     return out
 
 
 def build_world(spec: WorldSpec) -> tuple[dict, Scenario]:
     """The scenario document and the scenario of `spec` (deterministic)."""
     doc, sc = random_valid_doc(
-        spec.seed, spec.vehicle, wall=spec.wall, sensing=spec.sensing, wind_max_m_s=spec.wind_max_m_s
+        spec.seed, spec.vehicle, wall=spec.wall, sensing=spec.sensing, wind_max_m_s=spec.wind_max_m_s, model=spec.model
     )
     if spec.time_scale != 1.0:
         doc = {**doc, "max_time_s": doc["max_time_s"] * spec.time_scale}
@@ -118,12 +122,10 @@ def build_world(spec: WorldSpec) -> tuple[dict, Scenario]:
 
 
 def fly(sc: Scenario) -> tuple[SimulationResult, Any]:
-    """Fly headless: through shadow mapping when the world has a sensing block (as ``avoidd simulate``)."""
-    if sc.sensing is None:
+    """Fly headless: through the world model its sensing block asks for (as ``avoidd simulate``)."""
+    knowledge = knowledge_for(sc)
+    if knowledge is None:
         return simulate(sc), None
-    from avoidd.mapping import ShadowMapping
-
-    knowledge = ShadowMapping(sc.obstacles, sc.sensing.range_m, cell_m=sc.world().cell_m)
     return simulate(sc, knowledge=knowledge), knowledge
 
 
@@ -140,6 +142,7 @@ def run_world(spec: WorldSpec) -> WorldOutcome:
         wind_m_s=0.0 if sc.wind is None else sc.wind.speed_m_s,
         gust_m_s=0.0 if sc.wind is None else sc.wind.gust_m_s,
         wind_share=0.0 if sc.wind is None else sc.wind.speed_m_s / sc.limits.speed_m_s,
+        model=spec.model if spec.sensing else "known",
     )
     try:
         result, _ = fly(sc)

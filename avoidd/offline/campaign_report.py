@@ -62,6 +62,7 @@ def _group(outcomes: Sequence[WorldOutcome]) -> dict[str, Any]:
         "worlds": n,
         "collisions": sum(o.collided for o in outcomes),
         "errors": sum(bool(o.error) for o in outcomes),
+        "degraded_ticks": sum(o.degraded_ticks for o in outcomes),
         "reached": reached,
         "arrival_rate": round(reached / n, 4) if n else None,
         "swept_clearance_m": _stats([o.swept_clearance_m for o in outcomes]),
@@ -77,7 +78,6 @@ def summarize(outcomes: Sequence[WorldOutcome], meta: dict[str, Any]) -> dict[st
     out["avoidance_share"] = _stats([o.avoidance_share for o in outcomes])
     out["tick_wall_ms"] = _stats([o.tick_ms for o in outcomes], 4)
     out["steps"] = int(sum(o.steps for o in outcomes))
-    out["degraded_ticks"] = int(sum(o.degraded_ticks for o in outcomes))
     if meta.get("wind_max_m_s") is not None:
         out["wind"] = {
             "steady_over_airspeed": _stats([o.wind_share for o in outcomes]),
@@ -91,7 +91,8 @@ def summarize(outcomes: Sequence[WorldOutcome], meta: dict[str, Any]) -> dict[st
         k: _group(g)
         for k, g in (
             ("known", [o for o in outcomes if not o.sensing]),
-            ("sensing", [o for o in outcomes if o.sensing]),
+            ("sensing", [o for o in outcomes if o.sensing and o.model != "ranges"]),
+            ("ranges", [o for o in outcomes if o.model == "ranges"]),
             ("with_wall", [o for o in outcomes if o.wall]),
         )
         if g
@@ -152,7 +153,10 @@ def table(s: dict[str, Any]) -> str:
             f"gusts max {w['gust_m_s']['max']} m/s; heading rate needed / omega_max max "
             f"{w['heading_rate_needed_over_omega_max']['max']}; degraded ticks {s['degraded_ticks']}"
         )
-    lines.append(f"{s['worlds']} worlds, {s['steps']} ticks in {s['wall_time_s']:.1f} s on {s['runner']}")
+    lines.append(
+        f"{s['worlds']} worlds, {s['steps']} ticks ({s['degraded_ticks']} with no viable maneuver in the supervisor's "
+        f"world) in {s['wall_time_s']:.1f} s on {s['runner']}"
+    )
     return "\n".join(lines)
 
 
@@ -231,7 +235,8 @@ def plot_worst(outcomes: Sequence[WorldOutcome], specs: Sequence[WorldSpec], out
         _, sc = build_world(_spec_of(o, specs))
         result, knowledge = fly(sc)
         title = f"{sc.name}: clearance {o.swept_clearance_m:.1f} m = {o.clearance_over_eps:.2f} eps"
-        known = knowledge.state.known if knowledge is not None else ()
+        known = getattr(getattr(knowledge, "state", None), "known", ())  # the object-level model's; a range
+        # sensor's knowledge is drawn by plot_result itself (avoidd.offline.plot_ranges)
         out.mkdir(parents=True, exist_ok=True)
         plot_result(result, out / f"{sc.name}.png", title=title, known=known)
         names.append(sc.name)

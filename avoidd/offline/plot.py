@@ -195,6 +195,9 @@ def result_figure(result: SimulationResult, title: str | None = None, known: Seq
     fig, ax = plt.subplots(figsize=(7.0, 7.6), dpi=110)
     draw_obstacles(ax, sc.obstacles, view)
     _draw_known(ax, sc, known)
+    from avoidd.offline.plot_ranges import draw_range_knowledge
+
+    draw_range_knowledge(ax, result.knowledge)  # a range sensor's knowledge, when the flight had one
     # Split the trajectory into runs of normal flight and of avoidance.
     start = 0
     n = len(tr)

@@ -188,6 +188,14 @@ async def fly(
             "is not flown over MAVLink yet (the emulator's wind and the daemon's wind sources come later); "
             "`avoidd simulate` flies it headless",
         )
+    if sc.sensing is not None and sc.sensing.model == "ranges":
+        # The daemon does not ingest range scans yet (issue #13's MAVLink part): it would fly the object-level
+        # sensor instead, which is not what the file says. Refuse rather than mislead.
+        raise InputError(
+            f"{scenario_path}: sensing.model",
+            "ranges is flown headless only for now (avoidd simulate, avoidd campaign --kind ranges); "
+            "avoidd --sim needs the daemon's OBSTACLE_DISTANCE ingest",
+        )
     cfg = _sim_config(sc, scenario_path, SIM_ORIGIN, autopilot, vehicle_type)
     prepare_output_dir(out_dir)
     tlog_path, log_path = out_dir / "session.tlog", out_dir / "session.log"

@@ -171,7 +171,8 @@ def ground_arc(
     The arc length s solves T(s) = duration: T increases with T'(s) = 1 / V(chi(s)), and
     V lies in [U - |W|, U + |W|], so s lies in [(U - |W|) duration, (U + |W|) duration];
     Newton's steps are kept inside that bracket (bisection when one would leave it). Then the
-    circle's closed form, x1 = x0 + (sin chi1 - sin chi0) / kappa, y1 = y0 - (cos chi1 - cos chi0) / kappa.
+    circle's closed form, x1 = x0 + (sin chi1 - sin chi0) / kappa, y1 = y0 - (cos chi1 - cos chi0) / kappa,
+    computed as the chord 2 sin(kappa s / 2) / kappa along the mean course (no cancellation for small kappa).
     """
     x0, y0, chi0 = state
     v0 = ground_speed_on_course(chi0, airspeed_m_s, wx, wy)
@@ -193,8 +194,8 @@ def ground_arc(
         s = nxt
         if done:
             break
-    chi1 = chi0 + curvature_1_m * s
-    k = 1.0 / curvature_1_m
-    return VehicleState(
-        x0 + k * (math.sin(chi1) - math.sin(chi0)), y0 - k * (math.cos(chi1) - math.cos(chi0)), wrap_angle(chi1)
-    )
+    # the chord in its cancellation-free form: (sin chi1 - sin chi0) / kappa = s cos(chi_m) sinc(kappa s / 2)
+    half = 0.5 * curvature_1_m * s
+    chord = s * (math.sin(half) / half if half != 0.0 else 1.0)
+    chi_m = chi0 + half
+    return VehicleState(x0 + chord * math.cos(chi_m), y0 + chord * math.sin(chi_m), wrap_angle(chi0 + 2.0 * half))

@@ -189,6 +189,7 @@ def test_the_air_mass_prediction_is_an_arc_plus_the_drift(theta, active, steps, 
 @settings(max_examples=100, deadline=None)
 @given(angles, st.floats(-0.02, 0.02), st.floats(0.01, 30.0), st.floats(0.0, 0.8), angles)
 @example(course=-0.25, kappa=-0.015625, span=26.0, f=0.796875, wind_dir=0.53125)  # unguarded Newton lost its way
+@example(course=1.0, kappa=2e-12, span=1.0, f=0.0, wind_dir=0.0)  # (sin chi1 - sin chi0) / kappa cancelled
 def test_the_ground_arc_in_steady_wind_matches_a_fine_integration(course, kappa, span, f, wind_dir):
     u = 20.0
     wx, wy = f * u * math.cos(wind_dir), f * u * math.sin(wind_dir)
