@@ -22,6 +22,10 @@ it (the injectable clock lives in the shell):
    commanding, heading) sample the vehicle cannot have flown to from the last.
 5. Blind (stale telemetry), the last viable maneuver open loop, its heading dead-reckoned
    from the last measured state (`avoidd.daemon.blind`), never a default.
+6. Wind (a ``wind:`` section, `avoidd.daemon.wind_control`): the supervisor flies the
+   wind's limits and margins, is given the ground track and sends the heading rate that
+   holds its curvature; engagement is refused while no maneuver is feasible in the wind
+   or no wind is known. Every line that does so is marked ``# wind``.
 """
 
 from __future__ import annotations
@@ -38,8 +42,10 @@ from avoidd.daemon.jumps import JumpBounds, JumpWatch
 from avoidd.daemon.protocol import Attitude, Heartbeat, Position, guided_custom_mode, is_guided, mode_name
 from avoidd.daemon.refusals import Refusals
 from avoidd.daemon.tick_values import Command, Sample, Telemetry, TickReport
+from avoidd.daemon.wind_control import WindControl
 from avoidd.supervisor import Decision, Mode, Supervisor
 from avoidd.vehicle import VehicleLimits, VehicleState, arc, wrap_angle
+from avoidd.wind.margins import TrackMargins
 from avoidd.world import KnownWorld
 
 log = logging.getLogger("avoidd.control")
@@ -65,7 +71,9 @@ class Controller:
 
     def __post_init__(self) -> None:
         target = self.cfg.target if self.cfg.target is not None else (0.0, 0.0)
-        self.supervisor = Supervisor(self.world, self.limits, target)
+        self.wind = WindControl(self.cfg, self.limits) if self.cfg.wind is not None else None  # wind
+        track, margins = self._track_limits()
+        self.supervisor = Supervisor(self.world, track, target, wind=margins)
         self.memory = self.supervisor.initial_state()
         self.ages = cf.AgeEstimator()
         self.rate_loop = cf.RateLoop(self.limits, enabled=self.cfg.conformance.close_rate_loop)
@@ -76,7 +84,6 @@ class Controller:
         self.judge_turns_from_s = -math.inf  # the turn rate is judged once commands sent in COMMANDING act
         self.jumps = JumpWatch(self._jump_bounds())
         self._sample_times = (0.0, 0.0)  # (position, attitude) sample times of the last measured_state
-        self._jump_seen: tuple[Sample | None, Sample | None] = (None, None)
         self.frozen_target: tuple[float, float] | None = None
         self.stopped = False
         self.refusing = False
@@ -122,9 +129,14 @@ class Controller:
         self.supervisor = self.supervisor.with_world(world)
         self.memory = Supervisor.forget_neighbourhood(self.memory)
 
+    def _track_limits(self) -> tuple[VehicleLimits, TrackMargins | None]:
+        """The supervisor's limits: the vehicle's in calm air, the ground track's and lemma 2's margins in wind."""
+        return (self.limits, None) if self.wind is None else self.wind.supervisor_limits(self.limits)
+
     def _rebuild(self, limits: VehicleLimits) -> None:
         self.limits = limits
-        self.supervisor = replace(self.supervisor, limits=limits)
+        track, margins = self._track_limits()
+        self.supervisor = replace(self.supervisor, limits=track, wind=margins)
         self.memory = Supervisor.forget_neighbourhood(self.memory)
         self.rate_loop.limits = limits
         self.watch.limits = limits
@@ -133,29 +145,14 @@ class Controller:
     def _jump_bounds(self) -> JumpBounds:
         """U_max = U (1 + speed tolerance), omega_bound = 1.5 omega_max (1 + turn-rate tolerance) (docs/link.md)."""
         c, lim = self.cfg.conformance, self.limits
+        speed = lim.speed_m_s if self.wind is None else self.wind.ground_speed_max_m_s(lim)  # wind: over the ground
         return JumpBounds(
-            lim.speed_m_s * (1.0 + c.speed_tolerance),
+            speed * (1.0 + c.speed_tolerance),
             cf.JUMP_TURN_FACTOR * lim.max_turn_rate_rad_s * (1.0 + c.turn_rate_tolerance),
             c.position_noise_m,
             c.heading_noise_rad,
             lim.turn_radius_m,
         )
-
-    def _check_jumps(self, now_s: float, tel: Telemetry, heading: bool) -> None:
-        """Each new position sample (and attitude, if `heading`) against the last: a jump is a departure."""
-        pos, att = tel.position, tel.attitude
-        t_pos, t_att = self._sample_times
-        found = []
-        if pos is not None and pos is not self._jump_seen[0]:
-            p: Position = pos.value  # type: ignore[assignment]
-            found.append(self.jumps.position(t_pos, p.x_m, p.y_m))
-        if heading and att is not None and att is not self._jump_seen[1]:
-            a: Attitude = att.value  # type: ignore[assignment]
-            found.append(self.jumps.heading(t_att, a.heading_rad))
-        self._jump_seen = (pos, att)
-        for jump in found:
-            if jump is not None:
-                self.watch.on_jump(now_s, jump)
 
     # ---------------------------------------------------------------- the tick
 
@@ -169,6 +166,9 @@ class Controller:
         t_att = self.ages.sample_time(tel.attitude.rx_s, att.time_boot_ms)
         self.delivery_lag_s = tel.position.rx_s - t_pos
         self._sample_times = (t_pos, t_att)
+        if self.wind is not None:  # wind: the ground track (x, y, course), converted once here
+            state = self.wind.measured(pos, att, t_pos, t_att, now_s, self.limits.speed_m_s)
+            return state, max(now_s - tel.position.rx_s, now_s - tel.attitude.rx_s, max(0.0, now_s - t_pos))
         heading = wrap_angle(att.heading_rad + att.turn_rate_rad_s * (t_pos - t_att))
         age = max(0.0, now_s - t_pos)
         speed = pos.speed_m_s if pos.speed_m_s > 0.2 * self.limits.speed_m_s else self.limits.speed_m_s
@@ -197,7 +197,7 @@ class Controller:
 
     def _synthetic_target(self, state: VehicleState, turn_rate_rad_s: float) -> tuple[float, float]:
         """A target for which point_and_go(effect state) = the vehicle's own turn rate: theta_e + 2 tau omega."""
-        lim = self.limits
+        lim = self.supervisor.limits
         eff, _ = self.memory.line.advance(state, 0.0, lim.delay_s, lim.speed_m_s)
         rate = max(-lim.max_turn_rate_rad_s, min(lim.max_turn_rate_rad_s, turn_rate_rad_s))
         bearing = eff.heading_rad + 2.0 * lim.step_s * rate
@@ -220,6 +220,10 @@ class Controller:
                 self.set_armed(False, "the vehicle disarmed (landed?): avoidd disarmed too, arm it for the next flight")
             self.vehicle_armed = hb.armed
         guided = hb is not None and is_guided(self.cfg.autopilot.flavour, self.cfg.autopilot.type, hb.custom_mode)
+        if self.wind is not None:  # wind: the latest WIND / WIND_COV, and the supervisor rebuilt if it changed
+            w = tel.wind
+            if self.wind.update(now_s, w.value if w else None, w.rx_s if w else None, self.limits):  # type: ignore[arg-type]
+                self._rebuild(self.limits)
         ms = self.measured_state(now_s, tel)
         age = ms[1] if ms is not None else math.inf
         fresh = ms is not None and age <= fs.telemetry_timeout_s
@@ -229,29 +233,36 @@ class Controller:
             state = ms[0]
             att: Attitude = tel.attitude.value  # type: ignore[union-attr,assignment]
             pos: Position = tel.position.value  # type: ignore[union-attr,assignment]
-            decision = self._supervise(now_s, state, att.turn_rate_rad_s)
+            mission_rate = att.turn_rate_rad_s if self.wind is None else self.wind.track_rate_rad_s  # wind
+            speed = pos.speed_m_s if self.wind is None else self.wind.airspeed_m_s(pos)  # wind: through the air
+            decision = self._supervise(now_s, state, mission_rate)
             self.last_decision = decision
             lim = self.limits
             self.reckoning.measured(now_s, state, self.memory.line, speed_m_s=lim.speed_m_s, delay_s=lim.delay_s)
             if self.phase in (Phase.COMMANDING, Phase.MONITORING):  # jumps: the heading only while commanding
-                self._check_jumps(now_s, tel, heading=self.phase is Phase.COMMANDING)
+                ts = self._sample_times
+                for jump in self.jumps.new_samples(tel.position, tel.attitude, *ts, self.phase is Phase.COMMANDING):
+                    self.watch.on_jump(now_s, jump)
             crab = cf.crab_rad(pos.vx_m_s, pos.vy_m_s, att.heading_rad, STOPPED_FRACTION * self.limits.speed_m_s)
+            crab = crab if self.wind is None else None  # wind: the crab is the air mass's, in the model
             if self.phase is Phase.COMMANDING:  # our commands in effect: the turn rate is ours to check
                 # (not those sent blind: the link may have lost them)
                 expected = self.rate_loop.expected(now_s) if now_s >= self.judge_turns_from_s else None
-                self.watch.observe(now_s, pos.speed_m_s, att.turn_rate_rad_s, expected, crab)
+                self.watch.observe(now_s, speed, att.turn_rate_rad_s, expected, crab)
                 self.rate_loop.observe(now_s, att.turn_rate_rad_s)
                 self._apply_conformance()
             elif self.phase is Phase.MONITORING:  # the autopilot's mission: only its speed (and track) is the model's
-                self.watch.observe(now_s, pos.speed_m_s, att.turn_rate_rad_s, None, crab)
+                self.watch.observe(now_s, speed, att.turn_rate_rad_s, None, crab)
                 self._apply_conformance()
-            self.stopped = pos.speed_m_s < STOPPED_FRACTION * self.limits.speed_m_s
+            self.stopped = speed < STOPPED_FRACTION * self.limits.speed_m_s
         avoiding = decision.mode.avoiding if decision is not None else False
         if self.phase is Phase.COMMANDING and not guided and hb_fresh:
             self.pilot_override = True  # observed with the link up: the pilot (or the autopilot) chose another mode
         if guided:
             self.pilot_override = False
         blockers = self.refusals.now(tel.arrivals, self.delivery_lag_s, self.limits, self.watch, fs)
+        if self._wind_refuses():  # wind: no maneuver feasible in it, or no wind known
+            blockers += (f"wind: {self.wind.refusal}",)  # type: ignore[union-attr]
         facts = Facts(
             heartbeat_fresh=hb_fresh,
             telemetry_fresh=fresh,
@@ -307,6 +318,8 @@ class Controller:
             reckoned = self.reckoning.heading_rad(now_s, self._blind_rate_rad_s())
             heading = reckoned if reckoned is not None else math.nan
             cmd_rate = cmd_rate if reckoned is not None else None  # never a default heading
+        if self.wind is not None and not math.isnan(heading):  # wind: the setpoint's frame is the nose's
+            heading = self.wind.nose_heading_rad(now_s)
         report = self._report(decision, state, age, event, cmd_rate, blockers, mode)
         return Command(cmd_rate, heading, set_mode), report
 
@@ -320,7 +333,7 @@ class Controller:
     def _retry_due(self, now_s: float, guided: bool) -> bool:
         if self.phase not in (Phase.READY, Phase.TAKING_OVER, Phase.HANDING_BACK):
             return False
-        if self.phase is Phase.READY and (guided or self.pilot_override):
+        if self.phase is Phase.READY and (guided or self.pilot_override or self._wind_refuses()):
             return False
         if self.phase is Phase.HANDING_BACK and self.found_mode is None:
             return False
@@ -329,7 +342,16 @@ class Controller:
 
     def _command(self, d: Decision | None, now_s: float) -> float:
         """The turn rate to send: the supervisor's, or blind the full turn of the maneuver still viable."""
-        desired = self._blind_rate_rad_s() if d is None or self.phase is Phase.BLIND else d.omega_cmd_rad_s
+        w, u = self.limits.max_turn_rate_rad_s, self.limits.speed_m_s
+        if d is None or self.phase is Phase.BLIND:
+            desired = self._blind_rate_rad_s()
+            if self.wind is not None:  # wind: the heading rate that flies the maneuver's ground circle blind
+                blind = self.wind.blind_heading_rate(math.copysign(1.0, desired), now_s, u)
+                desired = desired if blind is None else max(-w, min(w, blind))
+        elif self.wind is not None:  # wind: the heading rate that holds the supervisor's curvature (W1)
+            desired = max(-w, min(w, self.wind.heading_rate(d.omega_cmd_rad_s, d.effect_state, now_s, u)))
+        else:
+            desired = d.omega_cmd_rad_s
         return self.rate_loop.command(desired, now_s)
 
     def _blind_rate_rad_s(self) -> float:
@@ -337,6 +359,10 @@ class Controller:
         last = self.last_decision
         side = -1.0 if last is not None and last.mode in (Mode.FAIL_LEFT, Mode.AVOID_RIGHT) else 1.0
         return side * self.limits.max_turn_rate_rad_s
+
+    def _wind_refuses(self) -> bool:
+        """Wind: no maneuver is feasible in it, or no wind is known: never engage (logged by the wind's parts)."""
+        return self.wind is not None and bool(self.wind.refusal)
 
     def _enter(self, new: Phase, event: str, now_s: float, mode: int | None, guided: bool) -> int | None:
         old = self.phase
@@ -352,7 +378,7 @@ class Controller:
                 mode_name(ap.flavour, ap.type, mode))  # fmt: skip
         if new is Phase.COMMANDING:
             self.judge_turns_from_s = now_s + self.limits.delay_s + 7.0 * self.limits.step_s
-        if new is Phase.READY and not guided and not self.pilot_override:
+        if new is Phase.READY and not guided and not self.pilot_override and not self._wind_refuses():
             return self.guided_mode
         if new is Phase.TAKING_OVER:
             if mode is not None and mode != self.guided_mode:

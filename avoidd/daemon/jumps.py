@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 from avoidd.vehicle import wrap_angle
 
@@ -70,6 +71,18 @@ class JumpWatch:
     bounds: JumpBounds
     _position: tuple[float, float, float] | None = None  # (t, x, y)
     _heading: tuple[float, float] | None = None  # (t, theta)
+    _seen: tuple[Any, Any] = (None, None)  # the (position, attitude) telemetry samples already tested
+
+    def new_samples(self, pos: Any, att: Any, t_pos_s: float, t_att_s: float, heading: bool) -> list[Jump]:
+        """The jumps of the telemetry samples (`.value` a Position / Attitude) not tested yet: each new position
+        (and attitude, if `heading`) against the last, at its sample time."""
+        found = []
+        if pos is not None and pos is not self._seen[0]:
+            found.append(self.position(t_pos_s, pos.value.x_m, pos.value.y_m))
+        if heading and att is not None and att is not self._seen[1]:
+            found.append(self.heading(t_att_s, att.value.heading_rad))
+        self._seen = (pos, att)
+        return [j for j in found if j is not None]
 
     def position(self, t_s: float, x_m: float, y_m: float) -> Jump | None:
         """The jump from the last position sample to this one, or None (also for the first)."""

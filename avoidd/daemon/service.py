@@ -209,6 +209,8 @@ class Service:
         if c is None or not c.phase.commanding:
             return
         heading = c.reckoning.heading_rad(self.clock.now_s(), 0.0)  # the last measured, dead-reckoned: no default
+        if heading is not None and c.wind is not None:
+            heading = c.wind.nose_heading_rad(self.clock.now_s())  # wind: the nose, not the course
         try:
             if heading is not None:
                 self.outbox.write(self._encode(Command(0.0, heading)), may_raise=False)

@@ -35,7 +35,14 @@ import statistics
 from typing import NamedTuple
 
 MSG_HEARTBEAT, MSG_ATTITUDE, MSG_LOCAL_POSITION_NED, MSG_GLOBAL_POSITION_INT = 0, 30, 32, 33
-MESSAGE_NAMES = {0: "HEARTBEAT", 30: "ATTITUDE", 32: "LOCAL_POSITION_NED", 33: "GLOBAL_POSITION_INT"}
+MESSAGE_NAMES = {
+    0: "HEARTBEAT",
+    30: "ATTITUDE",
+    32: "LOCAL_POSITION_NED",
+    33: "GLOBAL_POSITION_INT",
+    168: "WIND",
+    231: "WIND_COV",
+}
 HEARTBEAT_LISTEN_HZ = 10.0  # a pilot's mode change must stop the setpoints within 0.1 s, not 1 s
 ARDUPILOT_STREAM_SHARE = 0.8  # ArduPilot streams a message at most at 0.8 SCHED_LOOP_RATE (cap_message_interval)
 PLANE_FIRST_HZ = 25.0  # a plane's first request, before SCHED_LOOP_RATE is known (its default loop is 50 Hz)
@@ -65,13 +72,21 @@ def regular_rate_hz(wanted_hz: float, loop_hz: float) -> float:
 class StreamRates:
     """The rate asked for each stream, the requests outstanding, and what the autopilot granted."""
 
-    def __init__(self, flavour: str, vehicle_type: str, position_source: str, wanted_hz: float) -> None:
+    def __init__(
+        self,
+        flavour: str,
+        vehicle_type: str,
+        position_source: str,
+        wanted_hz: float,
+        extra: tuple[tuple[int, float], ...] = (),
+    ) -> None:
         self.ardupilot = flavour == "ardupilot"
         pos = MSG_GLOBAL_POSITION_INT if position_source == "global" else MSG_LOCAL_POSITION_NED
         self.fast = (pos, MSG_ATTITUDE)  # the streams the tick flies by
         first = min(wanted_hz, PLANE_FIRST_HZ) if vehicle_type == "plane" else wanted_hz
         self.wanted_hz = wanted_hz
         self.rates_hz: dict[int, float] = {pos: first, MSG_ATTITUDE: first, MSG_HEARTBEAT: HEARTBEAT_LISTEN_HZ}
+        self.rates_hz.update(extra)  # more streams as (message id, Hz): the wind's (avoidd.daemon.wind_source)
         self.granted_hz: dict[int, float] = {}
         self.loop_hz: float | None = None
         self._outstanding: collections.deque[tuple[float, int, float]] = collections.deque()  # (sent, msg, Hz)

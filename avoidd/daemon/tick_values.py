@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass, field
 
 from avoidd.daemon.engage import Phase
-from avoidd.daemon.protocol import Attitude, Heartbeat, Position
+from avoidd.daemon.protocol import Attitude, Heartbeat, Position, WindEstimate
 from avoidd.daemon.streams import Arrivals
 from avoidd.supervisor import Decision
 from avoidd.vehicle import VehicleState
@@ -20,7 +20,7 @@ from avoidd.vehicle import VehicleState
 class Sample:
     """A telemetry value and the time (service clock, s) it was received."""
 
-    value: Position | Attitude | Heartbeat
+    value: Position | Attitude | Heartbeat | WindEstimate
     rx_s: float
 
 
@@ -31,6 +31,7 @@ class Telemetry:
     position: Sample | None = None
     attitude: Sample | None = None
     heartbeat: Sample | None = None
+    wind: Sample | None = None  # WIND (ArduPilot) or WIND_COV (PX4)
     arrivals: Arrivals = field(default_factory=Arrivals)  # when positions and attitudes were received
 
 

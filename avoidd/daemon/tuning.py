@@ -23,6 +23,7 @@ from avoidd.daemon.params import TurnParams
 from avoidd.daemon.protocol import Connection
 from avoidd.daemon.setpoints import fixed_wing
 from avoidd.daemon.streams import MESSAGE_NAMES, StreamRates
+from avoidd.daemon.wind_source import wind_streams
 
 log = logging.getLogger("avoidd.service")
 
@@ -37,7 +38,9 @@ class Tuning:
         self.cfg, self.conn, self.send, self.say = cfg, conn, send, say
         self.plane: FixedWing = fixed_wing(cfg)
         self.params = TurnParams(ap.flavour.value, ap.type.value, self.plane.turn_efficiency)
-        self.streams = StreamRates(ap.flavour.value, ap.type.value, cfg.position_source, max(10.0, cfg.rates.tick_hz))
+        wind = wind_streams(cfg.wind, ap.flavour.value)  # WIND / WIND_COV, if the wind's source is the autopilot
+        wanted_hz = max(10.0, cfg.rates.tick_hz)
+        self.streams = StreamRates(ap.flavour.value, ap.type.value, cfg.position_source, wanted_hz, wind)
         self._said_granted: set[tuple[int, float]] = set()
 
     def turn_limit(self) -> tuple[float, str] | None:

@@ -113,14 +113,22 @@ def test_decisions_csv_names_the_unit_and_the_sign_of_each_column(tmp_path: Path
         "t_s", "x_east_m", "y_north_m", "yaw_rate_cmd_cw_rad_s", "supervisor_mode", "clearance_m"
     )  # fmt: skip
     w = s["limits"]["max_turn_rate_rad_s"]
-    # MAVLink's sign: a maneuver to the right starts with the full turn, +omega_max, to the left with -omega_max.
+    # The log has ArduPlane's WIND, so the replay flies in wind: the full turn is the ground circle of radius R_w
+    # of the wind flown at the time, U / R_w as a turn rate (docs/wind.md), not omega_max.
+    assert s["wind"]["messages"] > 0 and s["wind"]["flown"]
+    u = s["limits"]["speed_m_s"]
+    fulls = [u / f["turn_radius_m"] for f in s["wind"]["flown"]]
+    # MAVLink's sign: a maneuver to the right turns (at its full turn) with +U / R_w, to the left with -U / R_w.
     starts = [t for t in s["transitions"] if t["to"].startswith("avoid_")]
     assert starts and all("yaw_rate_cmd_cw_rad_s" in t for t in s["transitions"])
-    for t in starts:
-        full = math.isclose(abs(t["yaw_rate_cmd_cw_rad_s"]), w, rel_tol=1e-3)
-        if full:
-            assert (t["yaw_rate_cmd_cw_rad_s"] > 0) == (t["to"] == "avoid_right"), t
-    assert any(math.isclose(abs(t["yaw_rate_cmd_cw_rad_s"]), w, rel_tol=1e-3) for t in starts)
+    at_full = [r for r in rows[1:] if any(math.isclose(abs(float(r[3])), f, rel_tol=2e-3) for f in fulls)]
+    # (a maneuver flies the mission's own command where that keeps it viable, which may be a full turn the other
+    # way: most of a maneuver's full turns are its own side's)
+    for side, sign in (("avoid_right", 1.0), ("avoid_left", -1.0)):
+        own = sum(1 for r in at_full if r[4] == side and math.copysign(1.0, float(r[3])) == sign)
+        other = sum(1 for r in at_full if r[4] == side and math.copysign(1.0, float(r[3])) != sign)
+        assert own >= 4 * other, (side, own, other)
+    assert any(r[4] == "avoid_right" for r in at_full)  # the full turn was flown
     for row in rows[1:]:
         assert row[4] in ("avoid_left", "avoid_right") and abs(float(row[3])) <= w + 1e-5  # written with 5 decimals
 

@@ -191,13 +191,15 @@ def test_a_successful_demo_warns_of_nothing(tmp_path: Path, capsys: pytest.Captu
     """Issue 15, item 4: no WARNING or worse on a successful `avoidd --sim` (on the console or in session.log).
 
     It used to warn that it did not record (it records session.tlog itself) and that it stopped while
-    commanding (every flight ends so). --speedup 2, not 8: under --speedup K the loop's wall latency counts
-    K times in simulated time, and past the budget eps allows, the latency warning is a true one.
+    commanding (every flight ends so). Under --speedup K the loop's wall latency counts K times in simulated
+    time, and past the budget eps allows, the latency warning is a true one: so a world whose eps covers 425 ms
+    (one circle, 10 m/s), at --speedup 2 (212 ms of wall latency at the p99, which a loaded 2-core machine
+    keeps; figure 7.4's 80 ms, 40 ms of wall time, it did not always).
     """
-    path = EXAMPLES / "fig7_04_nonconvex_polygon.yaml"
-    assert main(["--sim", str(path), "--out", str(tmp_path), "--speedup", "2", "--no-plot"]) == 0
+    path = write_scenario(tmp_path)
+    assert main(["--sim", str(path), "--out", str(tmp_path / "out"), "--speedup", "2", "--no-plot"]) == 0
     out, err = capsys.readouterr()
     assert "reached" in out and err == "", err
-    log = (tmp_path / "session.log").read_text()
+    log = (tmp_path / "out" / "session.log").read_text()
     bad = [line for line in log.splitlines() if any(w in line for w in ("WARNING", "ERROR", "CRITICAL"))]
     assert bad == [], log

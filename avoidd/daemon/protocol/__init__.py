@@ -66,6 +66,7 @@ from avoidd.daemon.protocol.events import (
     MissionItem,
     ParamValue,
     Position,
+    WindEstimate,
 )
 
 __all__ = [
@@ -97,4 +98,5 @@ __all__ = [
     "MissionItem",
     "ParamValue",
     "Position",
+    "WindEstimate",
 ]

@@ -13,6 +13,7 @@ from avoidd.geometry.obstacles import Obstacle
 from avoidd.guarantees import check_limits, check_world
 from avoidd.offline.replay.limits import DEFAULT_LIMITS, replay_limits
 from avoidd.vehicle import VehicleLimits
+from avoidd.wind.model import Wind
 
 __all__ = ["DEFAULT_LIMITS", "ReplayWorld", "load_world", "parse_origin"]
 
@@ -29,6 +30,7 @@ class ReplayWorld:
     origin: GeoOrigin | None = None  # the world's own geodetic origin, if it has one
     limit_sources: Mapping[str, str] | None = None  # a world file's: where each limit came from (replay.limits)
     flags: Mapping[str, float] = field(default_factory=dict)  # the limits given on the command line
+    wind: Wind | None = None  # a windy scenario's wind: its gusts and the fallback of a replay in wind
 
     def with_log_params(self, params: Mapping[str, float]) -> ReplayWorld:
         """A world file's limits again, with the autopilot's parameters read from the log (replay.limits)."""
@@ -61,7 +63,7 @@ def load_world(path: str, limits: dict[str, float] | None = None, max_bytes: int
     from avoidd.files.scenario import load_scenario
 
     sc = load_scenario(path, max_bytes=max_bytes)
-    return ReplayWorld(path, sc.limits, local=sc.obstacles, target=sc.target, origin=sc.origin)
+    return ReplayWorld(path, sc.limits, local=sc.obstacles, target=sc.target, origin=sc.origin, wind=sc.wind)
 
 
 def parse_origin(text: str) -> GeoOrigin:
