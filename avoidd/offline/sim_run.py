@@ -121,8 +121,11 @@ TERMINATE_GRACE_S = 10.0  # wall seconds the emulator gets to write its trajecto
 STARTUP_SLACK_S = 10.0  # scenario seconds past max_time_s before giving up on an emulator that never spoke
 
 
-def _sim_config(sc: Scenario, scenario_path: str, origin: tuple[float, float, float], autopilot: str, vtype: str):  # type: ignore[no-untyped-def]
-    doc = {
+def _sim_config(  # type: ignore[no-untyped-def]
+    sc: Scenario, scenario_path: str, origin: tuple[float, float, float], autopilot: str, vtype: str,
+    realism: str = "ideal",
+):  # fmt: skip
+    doc: dict[str, object] = {
         "connection": "udpin:127.0.0.1:0",
         "autopilot": {"flavour": autopilot, "type": vtype, "sysid": 1, "compid": 1},
         "world": {"scenario": str(Path(scenario_path).resolve())},
@@ -135,6 +138,9 @@ def _sim_config(sc: Scenario, scenario_path: str, origin: tuple[float, float, fl
         "failsafe": {"telemetry_timeout_s": max(0.5, 5.0 * sc.limits.step_s)},
         "recording": {"enabled": False},  # fly() records the session itself, into the output's session.tlog
     }
+    if vtype == "plane" and realism == "ideal":
+        # the ideal plane turns at g tan(roll) / U (a coordinated unicycle), not at ArduPlane's 0.70 of it
+        doc["setpoint"] = {"turn_efficiency": 1.0}
     if sc.wind is not None:  # the emulator's estimate, read as from an autopilot; the scenario's wind the fallback
         w = sc.wind
         doc["wind"] = {
@@ -183,7 +189,7 @@ async def fly(
             "ranges is flown headless only for now (avoidd simulate, avoidd campaign --kind ranges); "
             "avoidd --sim needs the daemon's OBSTACLE_DISTANCE ingest",
         )
-    cfg = _sim_config(sc, scenario_path, SIM_ORIGIN, autopilot, vehicle_type)
+    cfg = _sim_config(sc, scenario_path, SIM_ORIGIN, autopilot, vehicle_type, realism)
     prepare_output_dir(out_dir)
     tlog_path, log_path = out_dir / "session.tlog", out_dir / "session.log"
     traj_path = out_dir / "emulator_trajectory.csv"
@@ -284,12 +290,18 @@ async def _until_done(  # type: ignore[no-untyped-def]
         daemon.cancel()
 
 
+def default_realism(autopilot: str, vehicle_type: str) -> str:
+    """sim-bridge's default: ArduPlane as fitted to its SITL for an ArduPilot plane, the ideal unicycle otherwise."""
+    return "ardupilot" if (autopilot, vehicle_type) == ("ardupilot", "plane") else "ideal"
+
+
 def run_sim(
     scenario: str, out: str, speedup: float, autopilot: str, vehicle_type: str, plot: bool = True,
-    realism: str = "ideal",
+    realism: str | None = None,
 ) -> int:  # fmt: skip
     """``avoidd --sim``: 0 reached with no collision, 1 not, 2 bad input."""
     setup_logging("warning")
+    realism = realism or default_realism(autopilot, vehicle_type)
     if realism == "ardupilot" and (autopilot != "ardupilot" or vehicle_type not in ("copter", "plane")):
         raise InputError(
             "--realism ardupilot", f"is fitted for ardupilot copter or plane, not {autopilot} {vehicle_type}"
@@ -334,8 +346,9 @@ def add_service_arguments(p: argparse.ArgumentParser, sub: argparse._SubParsersA
     g.add_argument(
         "--realism",
         choices=("ideal", "ardupilot"),
-        default="ideal",
-        help="the emulated vehicle: the ideal unicycle (default) or ArduCopter / ArduPlane as fitted to their SITL",
+        default=None,
+        help="the emulated vehicle: the ideal unicycle or ArduCopter / ArduPlane as fitted to their SITL "
+        "(default: ardupilot for --autopilot ardupilot --type plane, as sim-bridge's, ideal otherwise)",
     )
     g.add_argument("--no-plot", action="store_true", help=argparse.SUPPRESS)
     p.set_defaults(func=_sim_or_usage)

@@ -18,6 +18,7 @@ import pytest
 from avoidd.cli import main
 from avoidd.files.scenario import load_scenario
 from avoidd.files.tlog import TlogStats, read_tlog
+from avoidd.offline import sim_run
 from avoidd.offline.simulate import TRAJECTORY_HEADER, simulate
 from tests.common import ROOT
 from tests.faults import ONE_CIRCLE, write_scenario
@@ -166,8 +167,6 @@ def test_the_emulator_is_stopped_when_the_daemon_fails(tmp_path: Path, monkeypat
     """A daemon that cannot start (here: no turn-rate limit ever) still terminates its emulator child."""
     import asyncio
 
-    from avoidd.offline import sim_run
-
     started: list[asyncio.subprocess.Process] = []
     real_exec = asyncio.create_subprocess_exec
 
@@ -203,3 +202,19 @@ def test_a_successful_demo_warns_of_nothing(tmp_path: Path, capsys: pytest.Captu
     log = (tmp_path / "out" / "session.log").read_text()
     bad = [line for line in log.splitlines() if any(w in line for w in ("WARNING", "ERROR", "CRITICAL"))]
     assert bad == [], log
+
+
+def test_sim_flies_an_ardupilot_plane_as_arduplane_and_the_ideal_plane_coordinated() -> None:
+    """`avoidd --sim --type plane` flies the fitted ArduPlane by default (as sim-bridge does); the ideal plane turns at
+    g tan(roll) / U, so the daemon banks for a turn efficiency of 1 there, not ArduPlane's 0.70 (it over-banked by
+    1 / 0.7 and saw its own plane depart from the model)."""
+    from avoidd.daemon.setpoints import fixed_wing
+
+    assert sim_run.default_realism("ardupilot", "plane") == "ardupilot"
+    assert sim_run.default_realism("ardupilot", "copter") == sim_run.default_realism("px4", "plane") == "ideal"
+    path = str(EXAMPLES / "plane_obstacle_ahead.yaml")
+    sc = load_scenario(path)
+    ideal = sim_run._sim_config(sc, path, sim_run.SIM_ORIGIN, "ardupilot", "plane", "ideal")
+    fitted = sim_run._sim_config(sc, path, sim_run.SIM_ORIGIN, "ardupilot", "plane", "ardupilot")
+    assert fixed_wing(ideal).turn_efficiency == 1.0
+    assert fixed_wing(fitted).turn_efficiency == pytest.approx(0.70)

@@ -18,7 +18,9 @@ from tests.swept import assert_no_collision
 def test_a_wind_example_flown_over_mavlink_arrives_with_no_collision(tmp_path: Path) -> None:
     path = EXAMPLES / "wind_02_polygon.yaml"
     sc = load_scenario(path)
-    code = main(["--sim", str(path), "--type", "plane", "--out", str(tmp_path), "--speedup", "8", "--no-plot"])
+    # the ideal plane (the thesis unicycle in an air mass); the fitted ArduPlane cruises at its own 22 m/s, not 20
+    argv = ["--sim", str(path), "--type", "plane", "--realism", "ideal", "--out", str(tmp_path), "--speedup", "8"]
+    code = main([*argv, "--no-plot"])
     assert code == 0, (tmp_path / "session.log").read_text()[-3000:]
     with (tmp_path / "trajectory.csv").open() as f:
         assert f.readline().strip() == ",".join(trajectory_header(SUPERVISOR_MODE) + WIND_COLUMNS)
