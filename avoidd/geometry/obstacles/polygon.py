@@ -120,6 +120,25 @@ class Polygon(RingMeasures):
         pieces = (ring,) if convex else tuple(tuple(p) for p in convex_partition(ring, scale))
         object.__setattr__(self, "pieces", pieces)
 
+    @classmethod
+    def checked_convex(
+        cls, ring: tuple[tuple[float, float], ...], bounds: tuple[float, float, float, float]
+    ) -> Polygon:
+        """The Polygon of a ring already checked clean, counter-clockwise and convex, with its box given.
+
+        `avoidd.geometry.bulk` checks a world file's rings together and knows all that `__post_init__`
+        would compute; the dataclass' own initialiser, which recomputes it, is skipped (a file of 200,000
+        building footprints: 7 us a polygon through it, under 1 us so). The fields are those it would set.
+        """
+        p = object.__new__(cls)
+        d = p.__dict__
+        d["points"] = ring
+        d["kind"] = "polygon"
+        d["pieces"] = (ring,)
+        d["_bounds"] = bounds
+        d["_clean"] = True
+        return p
+
     # Built on first use: of a world file's 200,000 zones only those near the flight are ever measured.
     @cached_property
     def _xs(self) -> FloatArray:  # type: ignore[override]
