@@ -49,10 +49,11 @@ from typing import Any
 import numpy as np
 
 from avoidd.errors import InputError, short_repr
+from avoidd.geometry.measurement import FloatArray
 from avoidd.geometry.obstacles import Obstacle
 from avoidd.supervisor.guards import left_center, right_center
 from avoidd.vehicle import MAX_POSITION_M, VehicleLimits, VehicleState, arc, check_measured
-from avoidd.world import KnownWorld, min_separation_m, separation_violation
+from avoidd.world import KnownWorld, bounds_array, min_separation_m, separation_violation
 
 MAX_COORDINATE_M = MAX_POSITION_M
 MAX_SPEED_M_S = 1.0e4
@@ -130,11 +131,14 @@ def check_duration(max_time_s: float, step_s: float, field: str = "max_time_s") 
         )
 
 
-def check_extent(obstacles: Sequence[Obstacle], name: Namer = _index_name) -> None:
-    """Every bounded obstacle lies within MAX_COORDINATE_M of the origin (walls are checked by their points)."""
+def check_extent(obstacles: Sequence[Obstacle], name: Namer = _index_name, boxes: FloatArray | None = None) -> None:
+    """Every bounded obstacle lies within MAX_COORDINATE_M of the origin (walls are checked by their points).
+
+    `boxes`: the obstacles' `bounds_array`, when the caller has it.
+    """
     if not obstacles:
         return
-    b = np.array([o.bounds for o in obstacles], dtype=np.float64).reshape(-1, 4)
+    b = bounds_array(obstacles) if boxes is None else boxes
     finite = np.isfinite(b).all(axis=1)
     with np.errstate(invalid="ignore"):
         beyond = np.asarray(finite & (np.abs(b) > MAX_COORDINATE_M).any(axis=1))
@@ -172,15 +176,20 @@ Margin = tuple[float, str]  # in wind (docs/wind.md): the largest margin M_max, 
 
 
 def check_separation(
-    obstacles: Sequence[Obstacle], lim: VehicleLimits, name: Namer = _index_name, margin: Margin = (0.0, "")
+    obstacles: Sequence[Obstacle],
+    lim: VehicleLimits,
+    name: Namer = _index_name,
+    margin: Margin = (0.0, ""),
+    boxes: FloatArray | None = None,
 ) -> None:
     """Theorem 3: no two obstacles closer than 2 (r_c + eps + M) (candidates from the STRtree of `avoidd.world`).
 
     M is 0 in calm air; in wind the largest per-tick margin M_max, and r_c the wind's R_w (docs/wind.md).
+    `boxes`: the obstacles' `bounds_array`, when the caller has it.
     """
     extra, wind = margin
     required = min_separation_m(lim.turn_radius_m, lim.tolerance_m + extra)
-    bad = separation_violation(obstacles, required)
+    bad = separation_violation(obstacles, required, boxes)
     if bad is not None:
         i, j, d = bad
         if not wind:
@@ -246,8 +255,9 @@ def check_world(
     `world`: the same obstacles already indexed (else they are indexed here).
     """
     check_limits(lim)
-    check_extent(obstacles, name)
-    check_separation(obstacles, lim, name, margin)
+    boxes = world.boxes if world is not None and world.obstacles is obstacles else bounds_array(obstacles)
+    check_extent(obstacles, name, boxes)
+    check_separation(obstacles, lim, name, margin, boxes)
     if world is None:
         world = KnownWorld(tuple(obstacles), cell_m=max(2.0 * lim.turn_radius_m, 1.0))
     if start is not None:

@@ -20,12 +20,14 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from itertools import chain
 
 import numpy as np
 import shapely
 from shapely.geometry.base import BaseGeometry
 from shapely.strtree import STRtree
 
+from avoidd.geometry.measurement import FloatArray
 from avoidd.geometry.obstacles import Circle, Obstacle, Polygon, Spline, Wall
 
 INF = math.inf
@@ -39,6 +41,11 @@ def bbox_distance(b: tuple[float, float, float, float], x: float, y: float) -> f
     return math.hypot(dx, dy)
 
 
+def bounds_array(obstacles: Sequence[Obstacle]) -> FloatArray:
+    """The obstacles' boxes (x0, y0, x1, y1) as an (n, 4) array (infinite for walls)."""
+    return np.fromiter(chain.from_iterable(o.bounds for o in obstacles), np.float64, 4 * len(obstacles)).reshape(-1, 4)
+
+
 @dataclass(frozen=True)
 class KnownWorld:
     """Obstacles (each keeps its scenario index as its position here) and a grid over them."""
@@ -48,34 +55,17 @@ class KnownWorld:
     _unbounded: tuple[int, ...] = field(init=False, repr=False, compare=False)
     _grid: dict[tuple[int, int], tuple[int, ...]] = field(init=False, repr=False, compare=False)
     _bounds: tuple[tuple[float, float, float, float], ...] = field(init=False, repr=False, compare=False)
+    boxes: FloatArray = field(init=False, repr=False, compare=False)  # bounds_array(obstacles), shared with checks
 
     def __post_init__(self) -> None:
-        c = self.cell_m
         bounds = tuple(o.bounds for o in self.obstacles)
-        unbounded: list[int] = []
-        grid: dict[tuple[int, int], list[int]] = {}
-        if bounds:
-            b = np.array(bounds, dtype=np.float64).reshape(-1, 4)
-            finite = np.asarray(np.isfinite(b).all(axis=1))
-            with np.errstate(invalid="ignore", over="ignore"):
-                g = np.floor(np.where(finite[:, None], b, 0.0) / c)
-            g = np.clip(g, -(2.0**62), 2.0**62).astype(np.int64)
-            nx, ny = g[:, 2] - g[:, 0] + 1, g[:, 3] - g[:, 1] + 1
-            # A huge box (a wide zone, a half plane drawn as a polygon) would fill the grid with
-            # millions of cells: keep it beside the walls, examined by every query.
-            spread = ~finite | (nx * ny > MAX_CELLS_PER_OBSTACLE)
-            unbounded = np.flatnonzero(spread).tolist()
-            one = np.flatnonzero(~spread & (nx == 1) & (ny == 1))
-            for i, gx, gy in zip(one.tolist(), g[one, 0].tolist(), g[one, 1].tolist(), strict=True):
-                grid.setdefault((gx, gy), []).append(i)  # most of a big world: one cell each
-            for i in np.flatnonzero(~spread & ((nx > 1) | (ny > 1))).tolist():
-                x0, y0, x1, y1 = g[i].tolist()
-                for gx in range(x0, x1 + 1):
-                    for gy in range(y0, y1 + 1):
-                        grid.setdefault((gx, gy), []).append(i)
-        object.__setattr__(self, "_unbounded", tuple(unbounded))
-        object.__setattr__(self, "_grid", {k: tuple(sorted(v)) for k, v in grid.items()})
+        b = bounds_array(self.obstacles)
+        b.flags.writeable = False
+        unbounded, grid = _grid(b, self.cell_m)
+        object.__setattr__(self, "_unbounded", unbounded)
+        object.__setattr__(self, "_grid", grid)
         object.__setattr__(self, "_bounds", bounds)
+        object.__setattr__(self, "boxes", b)
 
     def __len__(self) -> int:
         return len(self.obstacles)
@@ -110,12 +100,46 @@ class KnownWorld:
         return extent_of(self._bounds)
 
 
-def extent_of(bounds: Sequence[tuple[float, float, float, float]]) -> tuple[float, float, float, float]:
+def _grid(b: FloatArray, c: float) -> tuple[tuple[int, ...], dict[tuple[int, int], tuple[int, ...]]]:
+    """The obstacles kept aside (walls, huge boxes), and each cell's obstacles (ascending) by cell (gx, gy).
+
+    Cell (gx, gy) is [gx c, (gx + 1) c) x [gy c, (gy + 1) c); an obstacle is in every cell its box touches.
+    Built with array operations (a world file may hold 200,000 obstacles): every (cell, obstacle) pair,
+    sorted by cell and then obstacle, cut where the cell changes.
+    """
+    if not len(b):
+        return (), {}
+    finite = np.asarray(np.isfinite(b).all(axis=1))
+    with np.errstate(invalid="ignore", over="ignore"):
+        g = np.floor(np.where(finite[:, None], b, 0.0) / c)
+    g = np.clip(g, -(2.0**62), 2.0**62).astype(np.int64)
+    nx, ny = g[:, 2] - g[:, 0] + 1, g[:, 3] - g[:, 1] + 1
+    # A huge box (a wide zone, a half plane drawn as a polygon) would fill the grid with
+    # millions of cells: keep it beside the walls, examined by every query.
+    spread = ~finite | (nx * ny > MAX_CELLS_PER_OBSTACLE)
+    unbounded = tuple(np.flatnonzero(spread).tolist())
+    kept = np.flatnonzero(~spread)
+    counts = (nx * ny)[kept]
+    ob = np.repeat(kept, counts)
+    k = np.arange(len(ob)) - np.repeat(np.cumsum(counts) - counts, counts)  # the cell's rank in its box
+    gx, gy = g[ob, 0] + k // ny[ob], g[ob, 1] + k % ny[ob]
+    order = np.lexsort((ob, gy, gx))
+    gx, gy, ob = gx[order], gy[order], ob[order]
+    if not len(ob):
+        return unbounded, {}
+    cut = np.flatnonzero((gx[1:] != gx[:-1]) | (gy[1:] != gy[:-1])) + 1
+    starts, ends = np.concatenate(([0], cut)).tolist(), np.concatenate((cut, [len(ob)])).tolist()
+    obl = ob.tolist()
+    keys = zip(gx[starts].tolist(), gy[starts].tolist(), strict=True)
+    return unbounded, dict(zip(keys, [tuple(obl[s:e]) for s, e in zip(starts, ends, strict=True)], strict=True))
+
+
+def extent_of(bounds: Sequence[tuple[float, float, float, float]] | FloatArray) -> tuple[float, float, float, float]:
     """The box around the finite boxes among `bounds` (0s when there are none)."""
-    finite = [b for b in bounds if all(math.isfinite(v) for v in b)]
-    if not finite:
+    arr = np.asarray(bounds, dtype=np.float64).reshape(-1, 4)
+    arr = arr[np.isfinite(arr).all(axis=1)]
+    if not len(arr):
         return (0.0, 0.0, 0.0, 0.0)
-    arr = np.array(finite)
     return (float(arr[:, 0].min()), float(arr[:, 1].min()), float(arr[:, 2].max()), float(arr[:, 3].max()))
 
 
@@ -140,14 +164,20 @@ def pair_distance(a: Obstacle, b: Obstacle, extent_m: float) -> float:
     return max(d, 0.0)
 
 
-def separation_violation(obstacles: Sequence[Obstacle], required_m: float) -> tuple[int, int, float] | None:
-    """The first pair (i, j, distance) of obstacles closer than `required_m`, or None."""
+def separation_violation(
+    obstacles: Sequence[Obstacle], required_m: float, boxes: FloatArray | None = None
+) -> tuple[int, int, float] | None:
+    """The first pair (i, j, distance) of obstacles closer than `required_m`, or None.
+
+    `boxes`: the obstacles' `bounds_array`, when the caller has it (a KnownWorld's `boxes`).
+    """
     if len(obstacles) < 2:
         return None
-    bounds = [o.bounds for o in obstacles]
-    finite = [i for i, b in enumerate(bounds) if all(math.isfinite(v) for v in b)]
-    walls = sorted(set(range(len(obstacles))) - set(finite))
-    ext_box = extent_of(bounds)
+    bx = bounds_array(obstacles) if boxes is None else boxes
+    is_finite = np.asarray(np.isfinite(bx).all(axis=1))
+    finite = np.flatnonzero(is_finite).tolist()
+    walls = np.flatnonzero(~is_finite).tolist()
+    ext_box = extent_of(bx)
     extent = 10.0 * (max(abs(v) for v in ext_box) + required_m) + 1.0e5
     worst: tuple[int, int, float] | None = None
 
@@ -161,9 +191,9 @@ def separation_violation(obstacles: Sequence[Obstacle], required_m: float) -> tu
     if len(finite) > 1:
         # Candidates from the boxes (a box is never farther than its obstacle), then the shapes of those only:
         # 200,000 zones far enough apart need no shape at all.
-        b = np.array([bounds[i] for i in finite], dtype=np.float64)
-        boxes = shapely.box(b[:, 0], b[:, 1], b[:, 2], b[:, 3])
-        left, right = STRtree(boxes).query(boxes, predicate="dwithin", distance=required_m)
+        b = bx[is_finite]
+        rects = shapely.box(b[:, 0], b[:, 1], b[:, 2], b[:, 3])
+        left, right = STRtree(rects).query(rects, predicate="dwithin", distance=required_m)
         keep = left < right
         left, right = left[keep], right[keep]
         if len(left):

@@ -9,8 +9,11 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+import numpy as np
+
 from avoidd.errors import InputError, short_repr
-from avoidd.files.zones import GeoWorld, Zone
+from avoidd.files.geojson_bulk import plain_polygons
+from avoidd.files.zones import GeoWorld, Zone, ZoneList
 from avoidd.frames import GeoOrigin
 from avoidd.guarantees import MAX_COORDINATE_M, plain_number
 
@@ -165,12 +168,24 @@ def parse_geojson(doc: Any, source: str) -> GeoWorld:
     kind = j.get(doc, "type", "", str)
     zones: list[Zone] = []
     if kind == "FeatureCollection":
-        for i, f in enumerate(j.get(doc, "features", "", list)):
-            z = _plain_polygon(source, f, i)  # most of a big file: checked in one pass
+        features = j.get(doc, "features", "", list)
+        block, rest = plain_polygons(source, features)  # most of a big file: checked together, column-wise
+        feature_of: list[int] = []  # the Feature each of the other zones comes from
+        for i in rest:
+            f = features[i]
+            z = _plain_polygon(source, f, i)
             if z is not None:
                 zones.append(z)
             else:
                 _feature(j, f, f"features[{i}]", zones)
+            feature_of.extend([i] * (len(zones) - len(feature_of)))
+        if block is None:
+            return GeoWorld(source, tuple(zones))
+        # File order: the block's rings and the other zones merged by their Features' indices.
+        merged = np.argsort(np.array(block.feature + tuple(feature_of), dtype=np.int64), kind="stable")
+        m = len(block)
+        order = np.where(merged < m, merged, m - 1 - merged).tolist()
+        return GeoWorld(source, ZoneList(block, zones, order))
     elif kind == "Feature":
         _feature(j, doc, "", zones)
     else:

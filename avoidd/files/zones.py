@@ -46,8 +46,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from contextlib import suppress
 from dataclasses import dataclass
+from typing import overload
 
 import numpy as np
 import shapely
@@ -56,7 +56,8 @@ from shapely.geometry import Polygon as ShapelyPolygon
 
 from avoidd.errors import GeometryError, InputError
 from avoidd.frames import GeoOrigin
-from avoidd.geometry.bulk import polygons
+from avoidd.geometry.bulk import IntArray, polygons_from_arrays
+from avoidd.geometry.measurement import FloatArray
 from avoidd.geometry.obstacles import Circle, Obstacle, Polygon
 
 LINE_HALF_WIDTH_M = 0.05
@@ -76,28 +77,131 @@ class Zone:
     radius_m: float = 0.0
 
 
+@dataclass(frozen=True, eq=False)
+class PolygonBlock:
+    """Plain exclusion polygons of a GeoJSON FeatureCollection, column-wise (a file may hold 200,000 of them).
+
+    Ring k is ``latlon[starts[k]:starts[k + 1]]``, rows of (lat, lon) as the file gives them (its closing
+    position included), read from ``features[feature[k]]``; `avoidd.files.geojson_bulk` checked each as
+    `Zone` requires. Its zones are made only when asked for (`zone`); its obstacles all at once.
+    """
+
+    source: str
+    latlon: FloatArray
+    starts: IntArray
+    feature: tuple[int, ...]
+
+    def __len__(self) -> int:
+        return len(self.feature)
+
+    def where(self, k: int) -> str:
+        return f"{self.source}: features[{self.feature[k]}].geometry.coordinates[0]"
+
+    def zone(self, k: int) -> Zone:
+        s, e = int(self.starts[k]), int(self.starts[k + 1])
+        pts = tuple(zip(self.latlon[s:e, 0].tolist(), self.latlon[s:e, 1].tolist(), strict=True))
+        return Zone("polygon", False, self.where(k), pts)
+
+    def local(self, origin: GeoOrigin) -> tuple[FloatArray, FloatArray]:
+        """Every ring's points in the local frame around `origin` (x east, y north), in one vectorised call."""
+        return origin.to_local_many(self.latlon[:, 0], self.latlon[:, 1])
+
+    def polygons(self, xs: FloatArray, ys: FloatArray) -> list[Polygon | None]:
+        """Each ring's Polygon from its local points, None where the bulk checks decline it (see `obstacle`)."""
+        return polygons_from_arrays(np.column_stack([xs, ys]), self.starts)
+
+    def obstacle(self, k: int, origin: GeoOrigin, xs: FloatArray, ys: FloatArray) -> Obstacle:
+        """Ring k built alone, the ordinary way: accepted as `Polygon` accepts it, or refused naming the zone."""
+        s, e = int(self.starts[k]), int(self.starts[k + 1])
+        return zone_obstacle(self.zone(k), origin, list(zip(xs[s:e].tolist(), ys[s:e].tolist(), strict=True)))
+
+
+class ZoneList(Sequence[Zone]):
+    """A file's zones in file order: a `PolygonBlock`'s and the others', a `Zone` made when one is asked for.
+
+    `order[i]` is k >= 0 for the block's ring k, -1 - j for ``others[j]``.
+    """
+
+    def __init__(self, block: PolygonBlock | None, others: Sequence[Zone], order: Sequence[int] | None = None) -> None:
+        self.block = block
+        self.others = tuple(others)
+        self.order = tuple(range(-1, -1 - len(self.others), -1)) if order is None else tuple(order)
+
+    def __len__(self) -> int:
+        return len(self.order)
+
+    @overload
+    def __getitem__(self, i: int) -> Zone: ...
+    @overload
+    def __getitem__(self, i: slice) -> tuple[Zone, ...]: ...
+    def __getitem__(self, i: int | slice) -> Zone | tuple[Zone, ...]:
+        if isinstance(i, slice):
+            return tuple(self[k] for k in range(*i.indices(len(self))))
+        k = self.order[i]
+        return self.others[-1 - k] if k < 0 or self.block is None else self.block.zone(k)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Sequence) and tuple(self) == tuple(other)
+
+    def __hash__(self) -> int:
+        return hash(tuple(self))
+
+    def __repr__(self) -> str:
+        return f"ZoneList({len(self)} zones, {0 if self.block is None else len(self.block)} in a block)"
+
+    def wheres(self) -> list[str]:
+        """Each zone's `where`, without making the block's zones."""
+        b, o = self.block, self.others
+        return [o[-1 - k].where if k < 0 or b is None else b.where(k) for k in self.order]
+
+    def obstacles(self, origin: GeoOrigin) -> list[Obstacle]:
+        """The zones as obstacles, in file order; the first bad zone in the file is refused (InputError naming it)."""
+        b = self.block
+        xs, ys = (np.zeros(0), np.zeros(0)) if b is None else b.local(origin)
+        block = [] if b is None else b.polygons(xs, ys)
+        others = self.others
+        rings = _local_rings(others, origin)
+        plain = [j for j, z in enumerate(others) if z.kind == "polygon" and not z.inclusion]
+        built: list[Obstacle | None] = [None] * len(others)
+        for j, p in zip(plain, polygons_from_arrays(*_flat([rings[j] for j in plain])), strict=True):
+            built[j] = p
+        out: list[Obstacle] = []
+        for k in self.order:  # what the bulk checks declined is built alone, in file order
+            o = block[k] if k >= 0 else built[-1 - k]
+            if o is None:
+                o = (
+                    b.obstacle(k, origin, xs, ys)
+                    if k >= 0 and b is not None
+                    else zone_obstacle(others[-1 - k], origin, rings[-1 - k])
+                )
+            out.append(o)
+        return out
+
+
 @dataclass(frozen=True)
 class GeoWorld:
     """The zones of one file, and the origin the file suggests (a .plan's planned home), if any."""
 
     source: str
-    zones: tuple[Zone, ...]
+    zones: Sequence[Zone]  # a ZoneList (a GeoJSON FeatureCollection's) or a tuple
     suggested_origin: GeoOrigin | None = None
+
+    def _list(self) -> ZoneList:
+        return self.zones if isinstance(self.zones, ZoneList) else ZoneList(None, self.zones)
 
     def obstacles(self, origin: GeoOrigin) -> tuple[Obstacle, ...]:
         """The zones as obstacles in the local frame around `origin`, in file order."""
-        return tuple(o for _, o in self.labelled(origin))
+        return tuple(self._list().obstacles(origin))
 
     def labelled(self, origin: GeoOrigin) -> tuple[tuple[str, Obstacle], ...]:
         """(`file: path`, obstacle) pairs, to name an obstacle in a message."""
-        rings = _local_rings(self.zones, origin)
-        plain = [k for k, z in enumerate(self.zones) if z.kind == "polygon" and not z.inclusion]
-        built: dict[int, Obstacle] = {}
-        with suppress(GeometryError):  # the exclusion polygons (most of a big file) at once; a bad one is named below
-            built = dict(zip(plain, polygons([rings[k] for k in plain]), strict=True))
-        return tuple(
-            (z.where, built[k] if k in built else zone_obstacle(z, origin, rings[k])) for k, z in enumerate(self.zones)
-        )
+        zl = self._list()
+        return tuple(zip(zl.wheres(), zl.obstacles(origin), strict=True))
+
+
+def _flat(rings: Sequence[Sequence[tuple[float, float]]]) -> tuple[FloatArray, IntArray]:
+    xy = np.array([c for r in rings for p in r for c in p], dtype=np.float64).reshape(-1, 2)
+    return xy, np.concatenate(([0], np.cumsum([len(r) for r in rings]))).astype(np.int64)
 
 
 def _local_ring(z: Zone, origin: GeoOrigin) -> list[tuple[float, float]]:
@@ -105,7 +209,7 @@ def _local_ring(z: Zone, origin: GeoOrigin) -> list[tuple[float, float]]:
 
 
 def _local_rings(zones: Sequence[Zone], origin: GeoOrigin) -> list[list[tuple[float, float]]]:
-    """Every zone's points in the local frame, converted in one vectorised call (a file may hold 200,000 zones)."""
+    """Every zone's points in the local frame, converted in one vectorised call."""
     if not zones:
         return []
     ll = np.array([c for z in zones for p in z.points for c in p], dtype=np.float64).reshape(-1, 2)

@@ -88,17 +88,17 @@ def polygons_from_arrays(xy: FloatArray, starts: IntArray) -> list[Polygon | Non
     turn = (xs - xs[prv]) * (ys[nxt] - ys[prv]) - (ys - ys[prv]) * (xs[nxt] - xs[prv])
     eps = np.repeat(1e-12 * scale * scale, n)
     convex = np.add.reduceat((turn < -eps).astype(np.int64), beg) == 0
-    low, high = np.minimum.reduceat(ccw, beg), np.maximum.reduceat(ccw, beg)
-    boxes = list(zip(low[:, 0].tolist(), low[:, 1].tolist(), high[:, 0].tolist(), high[:, 1].tolist(), strict=True))
     pts = list(zip(xs.tolist(), ys.tolist(), strict=True))
     ends = (beg + n).tolist()
-    make = Polygon.checked_convex
-    for i, good, cvx, s, e, b in zip(
-        idx.tolist(), ring_ok.tolist(), convex.tolist(), beg.tolist(), ends, boxes, strict=True
-    ):
-        if good:
-            ring = tuple(pts[s:e])
-            out[i] = make(ring, b) if cvx else Polygon(ring, _clean=True)
+    fast = np.flatnonzero(ring_ok & convex)  # most of a world file: nothing left to compute
+    low, high = np.minimum.reduceat(ccw, beg)[fast], np.maximum.reduceat(ccw, beg)[fast]
+    boxes = zip(low[:, 0].tolist(), low[:, 1].tolist(), high[:, 0].tolist(), high[:, 1].tolist(), strict=True)
+    begs = beg.tolist()
+    rings = [tuple(pts[begs[k] : ends[k]]) for k in fast.tolist()]
+    for i, p in zip(idx[fast].tolist(), map(Polygon.checked_convex, rings, boxes), strict=True):
+        out[i] = p
+    for k in np.flatnonzero(ring_ok & ~convex).tolist():  # partitioned into convex pieces as usual
+        out[int(idx[k])] = Polygon(tuple(pts[begs[k] : ends[k]]), _clean=True)
     return out
 
 
