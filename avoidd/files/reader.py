@@ -53,6 +53,7 @@ MAX_TLOG_BYTES = 2 * 1024 * 1024 * 1024
 MAX_DEPTH = 64
 MAX_NODES = 20_000_000
 MAX_INT_DIGITS = 300
+FREEZE_AFTER_OBJECTS = 200_000  # see bulk_loading
 _CHUNK = 1 << 20
 
 _Loader: Any = getattr(yaml, "CSafeLoader", None) or yaml.SafeLoader
@@ -234,6 +235,13 @@ def bulk_loading() -> Iterator[None]:
     which scans every live container each time a generation fills, takes half
     the loading time (and more as the world grows). Reference counting still frees
     everything that is not a cycle, and loading makes no cycles worth waiting for.
+
+    When more than `FREEZE_AFTER_OBJECTS` containers were made, what is alive is moved to the
+    collector's permanent generation (`gc.freeze`) before it is switched back on: the world just
+    built lives as long as the flight, and the collector would otherwise scan all of it at once on
+    its next pass (0.4 s for 200,000 zones, their 2 million tuples) and again at each full pass.
+    Frozen objects are still freed by reference counting when the last reference goes; only a
+    reference cycle among the objects alive at that moment would be kept (loading makes none).
     """
     was = gc.isenabled()
     gc.disable()
@@ -241,4 +249,6 @@ def bulk_loading() -> Iterator[None]:
         yield
     finally:
         if was:
+            if gc.get_count()[0] > FREEZE_AFTER_OBJECTS:
+                gc.freeze()
             gc.enable()
