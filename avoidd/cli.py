@@ -19,6 +19,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from avoidd.errors import AvoiddError, InputError, one_line
+from avoidd.files import command_line
+from avoidd.files.command_line import value_options
 from avoidd.files.reader import MAX_TEXT_BYTES, MAX_TLOG_BYTES, prepare_output_dir
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
@@ -273,30 +275,19 @@ COORDINATE_OPTIONS = ("--origin",)  # options whose value may start with a minus
 
 
 def join_negative_values(argv: Sequence[str], options: Sequence[str] = COORDINATE_OPTIONS) -> list[str]:
-    """``--origin -35.36,149.16`` as ``--origin=-35.36,149.16``.
+    """``--origin -35.36,149.16`` as ``--origin=-35.36,149.16`` (`avoidd.files.command_line`).
 
     argparse takes a value that starts with ``-`` for an option unless it is a plain number, so a southern
-    or western ``LAT,LON`` was refused ("expected one argument"). A value after one of `options` that
-    starts with ``-`` and a digit or a point is joined to it, as the ``=`` spelling does.
+    or western ``LAT,LON`` was refused ("expected one argument"). `main` joins the values of every option
+    that takes one (`value_options`: also ``--seed -1e3``, ``--timeout-s -.5``), as the ``=`` spelling does.
     """
-    out: list[str] = []
-    i = 0
-    while i < len(argv):
-        a = argv[i]
-        nxt = argv[i + 1] if i + 1 < len(argv) else ""
-        if a in options and len(nxt) > 1 and nxt[0] == "-" and (nxt[1].isdigit() or nxt[1] == "."):
-            out.append(f"{a}={nxt}")
-            i += 2
-            continue
-        out.append(a)
-        i += 1
-    return out
+    return command_line.join_negative_values(argv, options)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     warnings.showwarning = _one_line_warning
     parser = build_parser()
-    args = parser.parse_args(join_negative_values(sys.argv[1:] if argv is None else argv))
+    args = parser.parse_args(join_negative_values(sys.argv[1:] if argv is None else argv, value_options(parser)))
     debug = bool(getattr(args, "debug", False))
     with warnings.catch_warnings():
         if not debug:

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import NoReturn
 
 from avoidd.errors import AvoiddError, InputError, one_line
+from avoidd.files.command_line import join_negative_values, value_options
 from avoidd.files.scenario import load_scenario
 from avoidd.files.trajectory_csv import AUTOPILOT_MODE, WIND_COLUMNS, write_trajectory_csv
 from avoidd.frames import GeoOrigin
@@ -83,7 +84,13 @@ def build_parser() -> argparse.ArgumentParser:
         "sets the heartbeat's MAV_TYPE and the parameters it reports (default %(default)s)",
     )
     d = DEFAULT_ORIGIN
-    p.add_argument("--origin", default=f"{d.lat_deg},{d.lon_deg},{d.alt_m}", help="LAT,LON[,ALT] of the (0, 0) point")
+    p.add_argument(
+        "--origin",
+        default=f"{d.lat_deg},{d.lon_deg},{d.alt_m}",
+        metavar="LAT,LON[,ALT]",
+        help="the (0, 0) point in degrees and metres, south and west negative: --origin=-35.3632621,149.1652374 "
+        "(or with a space; default %(default)s)",
+    )
     p.add_argument(
         "--connect",
         action="append",
@@ -124,6 +131,16 @@ def build_parser() -> argparse.ArgumentParser:
         "course_ccw_rad,wind_east_m_s,wind_north_m_s,heading_rate_abs_rad_s (docs/outputs.md)",
     )
     return p
+
+
+def parse_args(argv: Sequence[str]) -> argparse.Namespace:
+    """The options of `argv`; a value after an option that starts with a minus sign is its value, as after ``=``.
+
+    ``--origin -35.36,149.16`` (a southern origin: argparse took it for an option), ``--start-s -1e-3``
+    (`avoidd.files.command_line`, as ``avoidd replay --origin`` reads it).
+    """
+    parser = build_parser()
+    return parser.parse_args(join_negative_values(argv, value_options(parser)))
 
 
 def write_trajectory(emu: Emulator, path: str | Path) -> None:
@@ -235,7 +252,7 @@ def _one_line_warning(message: Warning | str, category: type[Warning], *_: objec
 
 def main(argv: Sequence[str] | None = None) -> int:
     warnings.showwarning = _one_line_warning
-    args = build_parser().parse_args(argv)
+    args = parse_args(sys.argv[1:] if argv is None else argv)
     with warnings.catch_warnings():
         if not args.debug:
             warnings.simplefilter("ignore", RuntimeWarning)  # NumPy's and shapely's: no stray lines

@@ -17,6 +17,7 @@ from pathlib import Path
 import pytest
 
 from avoidd.cli import build_parser, join_negative_values, main
+from avoidd.files.command_line import value_options
 from avoidd.offline.replay.limits import replay_limits
 from avoidd.offline.replay.report import DECISIONS_HEADER
 from tests.common import DATA, ROOT
@@ -46,6 +47,19 @@ def replay_cli(tmp_path: Path, log: str, *extra: str, out: str = "out") -> tuple
 )
 def test_a_negative_coordinate_is_joined_to_its_option(argv: list[str], joined: list[str]) -> None:
     assert join_negative_values(argv) == joined
+
+
+def test_every_option_s_negative_value_is_its_value(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Not only --origin: a value such as -1e-3 (not a plain number to argparse) reaches the check of its option."""
+    tlog = tmp_path / "f.tlog"
+    tlog.write_bytes(b"\x00" * 64)
+    argv = ["replay", str(tlog), "--world", str(DATA / "cmac.plan"), "--out", str(tmp_path / "o")]
+    assert main([*argv, "--speed-m-s", "-1e-3"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "speed_m_s: must be a positive number, got -0.001" in err
+    assert "expected one argument" not in err
+    assert {"--origin", "--speed-m-s", "--seed", "--timeout-s", "--sysid"} <= set(value_options(build_parser()))
+    assert "--quiet" not in value_options(build_parser())
 
 
 @needs_sitl

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from sim_bridge.cli import main
+from sim_bridge.cli import main, make_emulator, parse_args
 from tests.sim_bridge.mavclient import MavClient
 from tests.sim_bridge.worlds import FENCED_DOC
 
@@ -79,6 +79,8 @@ async def test_the_console_script_runs_and_is_seen(scenario_file):
         f"udpout:127.0.0.1:{client.port}",
         "--speedup",
         "5",
+        "--origin",
+        "-35.3632621,149.1652374",  # south: a value, not an option (#15 item 2)
         "--quiet",
         stderr=subprocess.PIPE,
     )
@@ -88,6 +90,7 @@ async def test_the_console_script_runs_and_is_seen(scenario_file):
             assert (hb.type, hb.custom_mode) == (10, 15)  # GROUND_ROVER, GUIDED
             gp = await client.wait_for("GLOBAL_POSITION_INT")
             assert gp.hdg == 9000
+            assert abs(gp.lat / 1e7 + 35.3632621) < 0.05 and abs(gp.lon / 1e7 - 149.1652374) < 0.05
     finally:
         client.close()
         proc.terminate()
@@ -133,3 +136,28 @@ def test_version_and_every_option_has_help() -> None:
 
     missing = [a.option_strings for a in build_parser()._actions if a.option_strings and not a.help]
     assert missing == [], missing
+
+
+@pytest.mark.parametrize(
+    ("argv", "origin"),
+    [
+        (["--origin", "-35.3632621,149.1652374"], (-35.3632621, 149.1652374, 0.0)),  # ArduPilot SITL's home
+        (["--origin=-35.3632621,149.1652374,584"], (-35.3632621, 149.1652374, 584.0)),
+        (["--origin", "-.5,-3"], (-0.5, -3.0, 0.0)),
+        (["--origin", "47.4,-122.3", "--quiet"], (47.4, -122.3, 0.0)),
+    ],
+)
+def test_a_southern_or_western_origin_with_a_space(scenario_file, argv, origin):
+    """As `avoidd replay --origin` reads it (#15 item 2): the value after the option, negative or not."""
+    args = parse_args([str(scenario_file), *argv])
+    emu, _ = make_emulator(args)
+    assert (emu.origin.lat_deg, emu.origin.lon_deg, emu.origin.alt_m) == origin
+
+
+def test_every_negative_number_is_a_value(scenario_file, capsys):
+    """An option's value that starts with a minus sign is its value (then checked), never taken for an option."""
+    args = parse_args([str(scenario_file), "--start-s", "-1e-3", "--delay-s", "-.5", "--replay-sysid", "-1"])
+    assert (args.start_s, args.delay_s, args.replay_sysid) == (-1e-3, -0.5, -1)
+    assert main([str(scenario_file), "--delay-s", "-2e-1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--delay-s: must be a non-negative number" in err
