@@ -25,7 +25,7 @@ from typing import Any
 
 from avoidd.errors import InputError, ScenarioError, one_line, short_repr
 from avoidd.files.reader import MAX_TEXT_BYTES, bulk_loading, parse_yaml, read_text
-from avoidd.files.scenario_reader import OBSTACLE_KEYS, ScenarioReader, parse_obstacle
+from avoidd.files.scenario_reader import OBSTACLE_KEYS, ScenarioReader, parse_obstacle, parse_obstacles
 from avoidd.files.scenario_sections import (
     RANGES_KEYS,
     SENSING_KEYS,
@@ -174,7 +174,7 @@ def parse_scenario(doc: Any, source: str = "<scenario>", *, max_bytes: int = MAX
         raw_obs = []
     if not isinstance(raw_obs, Sequence) or isinstance(raw_obs, (str, bytes)):
         raise r.fail("obstacles", f"must be a list, got {type(raw_obs).__name__}")
-    obstacles = tuple(parse_obstacle(r, o, f"obstacles[{i}]") for i, o in enumerate(raw_obs))
+    obstacles = parse_obstacles(r, raw_obs)
     check_spline_gaps(r, obstacles, limits)
     file_obstacles, origin = scenario_world_files(top.get("world_files"), source, max_bytes)  # GeoJSON / .plan
     obstacles += file_obstacles

@@ -6,7 +6,10 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+import numpy as np
+
 from avoidd.errors import GeometryError, ScenarioError, key_name, short_repr
+from avoidd.geometry.bulk import polygons_from_arrays
 from avoidd.geometry.obstacles import Circle, Obstacle, Polygon, Wall, spline_from_coefficients
 from avoidd.guarantees import MAX_COORDINATE_M as MAX_M
 from avoidd.guarantees import plain_number
@@ -74,6 +77,30 @@ class ScenarioReader:
         if len(fast) == len(value) and all(abs(x) <= MAX_M and abs(y) <= MAX_M for x, y in fast):  # NaN fails
             return [(float(x), float(y)) for x, y in fast]  # a 100,000-vertex polygon in one pass
         return [self.numbers(p, f"{field}[{i}]", 2) for i, p in enumerate(value)]  # type: ignore[misc]
+
+
+def parse_obstacles(r: ScenarioReader, raw: Sequence[Any]) -> tuple[Obstacle, ...]:
+    """Every entry of `obstacles:`, in order, as `parse_obstacle` reads it, the plain polygons' checks vectorised.
+
+    A world of 10,000 polygons: each ``{type: polygon, points: ...}`` with good points is checked and built
+    with the others at once (`avoidd.geometry.bulk`, which builds exactly what `Polygon` builds); every other
+    entry, and every polygon the bulk checks decline, is read alone, so the first bad entry is named as before.
+    """
+    rings: dict[int, list[tuple[float, float]]] = {}
+    for i, o in enumerate(raw):
+        if type(o) is dict and len(o) == 2 and o.get("type") == "polygon" and "points" in o:
+            try:
+                rings[i] = r.points(o["points"], f"obstacles[{i}].points", 3)
+            except ScenarioError:
+                continue  # parse_obstacle names it, in its turn
+    xy = np.array([c for ring in rings.values() for p in ring for c in p], dtype=np.float64).reshape(-1, 2)
+    starts = np.concatenate(([0], np.cumsum([len(ring) for ring in rings.values()]))).astype(np.int64)
+    built = dict(zip(rings, polygons_from_arrays(xy, starts), strict=True))
+    out: list[Obstacle] = []
+    for i, o in enumerate(raw):
+        b = built.get(i)
+        out.append(b if b is not None else parse_obstacle(r, o, f"obstacles[{i}]"))
+    return tuple(out)
 
 
 def parse_obstacle(r: ScenarioReader, raw: Any, field: str) -> Obstacle:
