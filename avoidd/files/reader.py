@@ -114,7 +114,39 @@ def read_text(path: str | Path, error: type[InputError] = InputError, max_bytes:
 
 
 class _StrictLoader(_Loader):  # type: ignore[misc, valid-type]
-    """Safe YAML, no integers past `MAX_INT_DIGITS` digits (duplicate keys: `_check_nodes`)."""
+    """Safe YAML, no integers past `MAX_INT_DIGITS` digits (duplicate keys: `_check_nodes`).
+
+    Faster than PyYAML's own on big worlds (10,000 polygons: 200,000 scalars), with the same result:
+    `resolve` finds a plain scalar's tag by the same implicit resolvers in the same order, listed once
+    per first character instead of concatenated at every scalar; sequences and mappings are built by
+    plain functions instead of generators (PyYAML's generators exist for documents with cycles, which
+    `_check_nodes` refuses before anything is built).
+    """
+
+    def resolve(self, kind: Any, value: Any, implicit: Any) -> Any:
+        if kind is yaml.ScalarNode and implicit[0] and not self.yaml_path_resolvers:
+            for tag, regexp in _IMPLICIT.get(value[:1], _WILDCARD):
+                if regexp.match(value):
+                    return tag
+            return self.DEFAULT_SCALAR_TAG
+        return super().resolve(kind, value, implicit)
+
+    def construct_plain_seq(self, node: Any) -> list[Any]:
+        out = []
+        for child in node.value:
+            # A float the resolver (or a !!float tag) found, in plain decimal: float() reads it as PyYAML does
+            # (which drops underscores and reads .inf, .nan and 1:30.5 itself: those go its way).
+            if type(child) is yaml.ScalarNode and child.tag == _FLOAT_TAG and ":" not in child.value:
+                try:
+                    out.append(float(child.value))
+                    continue
+                except ValueError:
+                    pass
+            out.append(self.construct_object(child))
+        return out
+
+    def construct_plain_map(self, node: Any) -> dict[Any, Any]:
+        return dict(self.construct_mapping(node))
 
     def construct_yaml_int(self, node: Any) -> Any:
         text = str(node.value)
@@ -126,6 +158,13 @@ class _StrictLoader(_Loader):  # type: ignore[misc, valid-type]
 
 
 _StrictLoader.add_constructor("tag:yaml.org,2002:int", _StrictLoader.construct_yaml_int)
+_StrictLoader.add_constructor("tag:yaml.org,2002:seq", _StrictLoader.construct_plain_seq)
+_StrictLoader.add_constructor("tag:yaml.org,2002:map", _StrictLoader.construct_plain_map)
+_FLOAT_TAG = "tag:yaml.org,2002:float"
+_WILDCARD: list[Any] = list(_StrictLoader.yaml_implicit_resolvers.get(None, []))
+_IMPLICIT: dict[str, list[Any]] = {
+    c: list(rs) + _WILDCARD for c, rs in _StrictLoader.yaml_implicit_resolvers.items() if c is not None
+}
 
 
 def _check_nodes(node: Any) -> None:
