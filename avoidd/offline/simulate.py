@@ -16,11 +16,14 @@ from __future__ import annotations
 import math
 import time
 from collections import Counter, deque
+from collections.abc import Iterator
 from dataclasses import dataclass
 from itertools import pairwise
 from typing import Protocol
 
 import numpy as np
+import shapely
+from shapely.strtree import STRtree
 
 from avoidd.files.scenario import Scenario
 from avoidd.files.trajectory_csv import SUPERVISOR_MODE, WIND_COLUMNS, trajectory_header
@@ -184,7 +187,10 @@ def path_clearance_m(world: KnownWorld, xs: np.ndarray, ys: np.ndarray) -> float
     best = math.inf
     if len(xs) == 0:
         return best
-    for o in world.obstacles:
+    for i, lower in _nearest_first(world, xs, ys):
+        if lower >= best:
+            break  # every obstacle left is at least `best` from every sample
+        o = world.obstacles[i]
         b = o.bounds
         if all(math.isfinite(v) for v in b):
             # Only samples within `best` of the box can come nearer than the best so far.
@@ -207,6 +213,27 @@ def path_clearance_m(world: KnownWorld, xs: np.ndarray, ys: np.ndarray) -> float
         if cand.any():
             best = min(best, float(np.min(o.distances(px[cand], py[cand]))))
     return best
+
+
+def _nearest_first(world: KnownWorld, xs: np.ndarray, ys: np.ndarray) -> Iterator[tuple[int, float]]:
+    """(obstacle, distance from its box to the nearest sample), walls first (0), then nearest first.
+
+    An obstacle is never nearer to a sample than its box, so once that distance reaches the best clearance
+    found no obstacle left can beat it. 10,000 obstacles along 10,000 samples: one STRtree query, not
+    10,000 masks over the samples.
+    """
+    b = world.boxes
+    finite = np.asarray(np.isfinite(b).all(axis=1))
+    for i in np.flatnonzero(~finite).tolist():
+        yield i, 0.0
+    idx = np.flatnonzero(finite)
+    if not len(idx):
+        return
+    tree = STRtree(shapely.points(xs, ys))
+    rects = shapely.box(b[idx, 0], b[idx, 1], b[idx, 2], b[idx, 3])
+    (which, _), gap = tree.query_nearest(rects, return_distance=True, all_matches=False)
+    order = np.argsort(gap, kind="stable")
+    yield from zip(idx[which[order]].tolist(), gap[order].tolist(), strict=True)
 
 
 class _Plant:
