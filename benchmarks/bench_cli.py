@@ -11,7 +11,8 @@ building and checking the world, the flight, trajectory.csv, summary.json and pl
 run alternately from this process and the ratio of their median wall times is the figure (goal: the
 10,000-obstacle world within 2x the 10-obstacle world's); the processes' CPU times beside it are the
 steadier figure on a shared machine. Then where the time goes: each phase in this process, CPU time,
-median of three (and, for reference, what PyYAML's C loader takes for the same text).
+median of three (and, for reference, what PyYAML's own C-parsed safe loader takes for the same text,
+without the duplicate-key, depth and size checks).
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ import yaml
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from avoidd.files.reader import bulk_loading, parse_yaml  # noqa: E402
 from avoidd.files.scenario import load_scenario, parse_scenario  # noqa: E402
 from avoidd.offline.outputs import write_outputs  # noqa: E402
 from avoidd.offline.plot import plot_result  # noqa: E402
@@ -104,10 +106,11 @@ def phases_s(path: Path, out: Path) -> dict[str, float]:
     for _ in range(3):
         t0 = clock()
         text = path.read_text(encoding="utf-8")
-        doc = yaml.safe_load(text)  # as load_scenario reads it today
-        t1 = clock()
-        sc = parse_scenario(doc, str(path))
-        t2 = clock()
+        with bulk_loading():  # as load_scenario reads it: the strict C loader, the collector paused
+            doc = parse_yaml(text, str(path))
+            t1 = clock()
+            sc = parse_scenario(doc, str(path))
+            t2 = clock()
         result = simulate(sc)
         t3 = clock()
         write_outputs(result, out, plot=False)
@@ -116,15 +119,16 @@ def phases_s(path: Path, out: Path) -> dict[str, float]:
         t5 = clock()
         c_loader = getattr(yaml, "CSafeLoader", None)
         if c_loader is not None:
-            yaml.load(text, Loader=c_loader)  # the C build of the safe loader
+            with bulk_loading():
+                yaml.load(text, Loader=c_loader)  # PyYAML's own C-parsed safe loader, without our checks
         t6 = clock()
         for name, v in (
-            ("YAML (yaml.safe_load, as the CLI reads it)", t1 - t0),
+            ("YAML (avoidd.files.reader.parse_yaml, as the CLI reads it)", t1 - t0),
             ("world: parse, build, check (parse_scenario)", t2 - t1),
             ("flight (simulate)", t3 - t2),
             ("trajectory.csv + summary.json", t4 - t3),
             ("plot.png", t5 - t4),
-            ("for reference: YAML with yaml.CSafeLoader", t6 - t5 if c_loader is not None else math.nan),
+            ("for reference: yaml.CSafeLoader, collector paused", t6 - t5 if c_loader is not None else math.nan),
         ):
             runs.setdefault(name, []).append(v)
     return {k: statistics.median(v) for k, v in runs.items()}
