@@ -19,6 +19,7 @@ from collections.abc import Callable
 from typing import Any
 
 from avoidd.errors import InputError
+from avoidd.files.zones import ZoneList
 from avoidd.guarantees import check_free, check_limits, check_sensing, check_world, coordinate
 from avoidd.world import KnownWorld
 
@@ -28,7 +29,8 @@ def _names(cfg: Any) -> list[str]:
     sc = cfg.scenario
     names = [f"world.scenario {sc.source}: obstacles[{i}]" for i in range(len(sc.obstacles))] if sc else []
     for _key, geo, _origin in cfg.world.files:
-        names.extend(z.where for z in geo.zones)
+        zones = geo.zones  # a ZoneList names its zones without making them (200,000 of them in a GeoJSON)
+        names.extend(zones.wheres() if isinstance(zones, ZoneList) else (z.where for z in zones))
     return names
 
 
