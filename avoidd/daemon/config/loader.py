@@ -7,11 +7,13 @@ naming the file and the key.
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Mapping
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from avoidd.daemon.config.ranges import check_ranges
 from avoidd.daemon.config.reader import Reader
 from avoidd.daemon.config.sections import SECTIONS
 from avoidd.daemon.config.settings import ARDUPLANE_TICK_HZ, Config
@@ -84,6 +86,10 @@ def _check(r: Reader, cfg: Config, tick_given: bool = True) -> Config:
     # #16: the guarantee's preconditions, checked as for a scenario (avoidd.guarantees, in guarantee_checks.py).
     check_config_guarantees(cfg, r.fail)
     check_wind(cfg, r.fail)  # a windy world needs a wind section; the configured wind's limits and separation
+    if cfg.world.ranges is not None and v.max_turn_rate_rad_s is not None:  # (R1); from_autopilot: the service's
+        warning = check_ranges(cfg.world.ranges, cfg.limits(), r.fail)
+        if warning is not None:
+            logging.getLogger("avoidd.config").warning("%s: world.range_m: %s", cfg.source, warning)
     return cfg
 
 

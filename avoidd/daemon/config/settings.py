@@ -14,6 +14,7 @@ from avoidd.daemon.protocol import Autopilot, VehicleType
 from avoidd.daemon.recording import RecordingConfig
 from avoidd.daemon.transport import Endpoint
 from avoidd.errors import InputError
+from avoidd.daemon.config.ranges import RangeSensingConfig
 from avoidd.files.scenario import Scenario
 from avoidd.files.signing import SigningConfig
 from avoidd.files.worldfiles import GeoWorld
@@ -108,6 +109,7 @@ class WorldConfig:
     obstacles: tuple[Obstacle, ...] = ()
     fence: bool = False
     fence_refresh_s: float = 30.0
+    ranges: RangeSensingConfig | None = None  # sensing: mavlink (avoidd.daemon.config.ranges): no scenario then
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from avoidd.daemon.config.ranges import ranges_section
 from avoidd.daemon.config.reader import Reader
 from avoidd.daemon.config.settings import Config, WorldConfig
 from avoidd.files.scenario import Scenario, Sensing, load_scenario
@@ -37,7 +38,7 @@ def scenario_section(r: Reader, v: Any) -> Scenario:
     if sen == "known":
         return replace(sc, sensing=None)
     if not isinstance(sen, Mapping) or "range_m" not in sen:
-        raise r.fail("world.sensing", f"must be scenario, known or {{range_m: R}}, got {sen!r}")
+        raise r.fail("world.sensing", f"must be scenario, known, mavlink or {{range_m: R}}, got {sen!r}")
     s = r.mapping(sen, "world.sensing", {"range_m"})
     return replace(sc, sensing=Sensing(r.number(s["range_m"], "world.sensing.range_m", positive=True)))
 
@@ -46,7 +47,14 @@ WORLD_SOURCES = {"files", "fence", "fence_refresh_s"}  # the keys besides scenar
 
 
 def world_section(r: Reader, v: Any) -> WorldConfig:
-    """The world section: `scenario_section`'s keys, and world files and the autopilot's fence."""
+    """The world section: `scenario_section`'s keys, and world files and the autopilot's fence; or sensing: mavlink."""
+    if isinstance(v, Mapping) and v.get("sensing") == "mavlink":
+        if "scenario" in v:
+            raise r.fail("world.scenario", "cannot be given with sensing: mavlink (its obstacles would be known); "
+                         "give vehicle and target instead")  # fmt: skip
+        for k in WORLD_SOURCES & set(v):
+            raise r.fail(f"world.{k}", "cannot be combined with sensing: mavlink yet (known zones beside sensed ones)")
+        return WorldConfig(ranges=ranges_section(r, v))
     if not isinstance(v, Mapping) or not set(v) & WORLD_SOURCES:
         return WorldConfig(scenario=scenario_section(r, v))
     rest = {k: x for k, x in v.items() if k not in WORLD_SOURCES}

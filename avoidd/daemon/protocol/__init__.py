@@ -54,6 +54,7 @@ from avoidd.daemon.protocol.encode import (
     TYPE_MASK_VELOCITY_YAW_RATE,
     Encoder,
 )
+from avoidd.daemon.protocol.ranges import BadScan, DistanceSensorGroups, RangeDecoder, ScanReceived
 from avoidd.daemon.protocol.events import (
     Attitude,
     CommandAck,
@@ -99,4 +100,8 @@ __all__ = [
     "ParamValue",
     "Position",
     "WindEstimate",
+    "BadScan",
+    "DistanceSensorGroups",
+    "RangeDecoder",
+    "ScanReceived",
 ]

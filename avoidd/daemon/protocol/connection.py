@@ -19,6 +19,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 from avoidd.daemon.protocol.decode import Stats, decode
 from avoidd.daemon.protocol.encode import Encoder
 from avoidd.daemon.protocol.events import CommandRequest, Event
+from avoidd.daemon.protocol.ranges import RANGE_MESSAGES, RangeDecoder
 from avoidd.frames import GeoOrigin
 
 MAV_COMP_ID_OBSTACLE_AVOIDANCE = mavlink.MAV_COMP_ID_OBSTACLE_AVOIDANCE  # 196
@@ -45,6 +46,7 @@ class Connection(Encoder):
         src = self.autopilot_sysid if self.own_sysid is None else self.own_sysid
         self._mav = mavlink.MAVLink(None, srcSystem=src, srcComponent=self.own_compid)
         self._mav.robust_parsing = True
+        self.ranges = RangeDecoder(self.autopilot_sysid)  # range sensors: the vehicle's system, any component
 
     # ------------------------------------------------------------ bytes in
 
@@ -64,6 +66,10 @@ class Connection(Encoder):
             self._reset_parser()
             return out
         for m in msgs or ():
+            if m.get_type() in RANGE_MESSAGES:  # scans and bad scans (avoidd.daemon.protocol.ranges)
+                self.stats.frames += 1
+                out.extend(self.ranges.decode(m.get_type(), m))
+                continue
             ev = self._event(m)
             if ev is not None:
                 out.append(ev)

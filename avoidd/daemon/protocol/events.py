@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
+from avoidd.daemon.protocol.ranges import BadScan, ScanReceived
 from avoidd.frames import GeoOrigin
 
 
@@ -156,4 +157,6 @@ Event = (
     | MissionItem
     | MissionAck
     | WindEstimate
+    | ScanReceived
+    | BadScan
 )
