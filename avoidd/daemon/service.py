@@ -51,10 +51,10 @@ from avoidd.daemon.protocol import (
     MissionCount,
     MissionItem,
     ParamValue,
-    Position,
 )
 from avoidd.daemon.recording import Recorder, open_recorder
 from avoidd.daemon.reporter import Latency, Reporter, SystemdStatus
+from avoidd.daemon.sensing_tasks import sensing_for
 from avoidd.daemon.setpoints import setpoint_bytes
 from avoidd.daemon.slots import Slots
 from avoidd.daemon.transport import Transport, open_transport, use_guard
@@ -62,8 +62,6 @@ from avoidd.daemon.tuning import MAV_CMD_SET_MESSAGE_INTERVAL, Tuning
 from avoidd.files.signing import signing_timestamp
 from avoidd.frames import GeoOrigin
 from avoidd.geometry.obstacles import Obstacle
-from avoidd.mapping import ShadowMapping
-from avoidd.vehicle import VehicleState
 from avoidd.world import KnownWorld
 
 __all__ = ["Latency", "Service", "ServiceError", "Tap", "TELEMETRY_LOCK_SLACK", "missed_periods", "run_service"]
@@ -125,11 +123,8 @@ class Service:
             else None
         )
         self.recorder: Recorder | None = None
-        # A shadow-mapped world (chapter 6): the supervisor flies what `mapping` knows, updated off the tick.
-        sensing = cfg.scenario.sensing if cfg.scenario is not None else None
-        self.mapping = (
-            ShadowMapping(self.world.obstacles, sensing.range_m, cell_m=self.world.cell_m) if sensing else None
-        )
+        # A shadow-mapped world (chapter 6): the supervisor flies what `sensing` knows, updated off the tick.
+        self.sensing = sensing_for(cfg, self.world, self.slots, self.clock)
         # setpoint.backend mavsdk: the setpoints go through MAVSDK on a second link (avoidd.daemon.mavsdk_backend).
         mavsdk = cfg.setpoint.backend == "mavsdk"
         self.backend = MavsdkSetpoints(cfg.setpoint.mavsdk_address, on_sent=self._sent) if mavsdk else None
@@ -193,8 +188,8 @@ class Service:
                 tg.create_task(self._heartbeat(), name="heartbeat")
                 if self.fence is not None:
                     tg.create_task(self.fence.run(), name="fence")
-                if self.mapping is not None:
-                    tg.create_task(self._sense(self.mapping), name="mapping")
+                if self.sensing is not None:
+                    tg.create_task(self.sensing.run(self.telemetry), name="mapping")
                 if self.backend is not None:
                     tg.create_task(self.backend.run(), name="mavsdk")
         finally:
@@ -236,6 +231,8 @@ class Service:
                 self._on_event(ev, now)
 
     def _on_event(self, ev: object, now: float) -> None:
+        if self.sensing is not None:  # poses and scans for the knowledge (avoidd.daemon.range_feed)
+            self.sensing.on_event(ev, now)
         if self.slots.put(ev, now):  # telemetry: into its latest-value slot
             return
         if isinstance(ev, Home):
@@ -295,14 +292,8 @@ class Service:
         else:
             limits = self.cfg.limits()
         world = self.world
-        if self.mapping is not None:
-            # What the sensor sees from the first position (the knowledge update, eq. 6.1, of Obst_0).
-            while self.telemetry.position is None:
-                await self.clock.sleep(0.05)
-            p: Position = self.telemetry.position.value  # type: ignore[union-attr,assignment]
-            world = await asyncio.to_thread(self.mapping.initial_world, VehicleState(p.x_m, p.y_m, 0.0))
-            log.info("shadow mapping: range %g m, %d obstacle parts known at the start",
-                     self.mapping.model.range_m, len(world.obstacles))  # fmt: skip
+        if self.sensing is not None:  # the first knowledge (Obst_0): the first position's, or the first scan's
+            world = await self.sensing.initial_world(self.telemetry, limits)
         c = Controller(self.cfg, world, limits)
         self.tuning.apply(c)
         self.reporter.budget(c.limits, self.cfg.failsafe.latency_budget_s)
@@ -354,30 +345,6 @@ class Service:
             self.reporter.tick(
                 now, report, self.conn.stats, self.send_failures, self.overruns, self.guard.refused, self.telemetry
             )
-
-    async def _sense(self, mapping: ShadowMapping) -> None:
-        """The knowledge update (eq. 6.1) at the mapping's own rate, in a worker thread, off the tick.
-
-        An update takes tens of milliseconds, so it never runs in the tick: it runs in a thread on the
-        latest position, and its world waits in a latest-value slot for the next tick to swap it in. The
-        sensed obstacles are the configured world's (a stand-in: in the field a real sensor replaces
-        them). A late update is safe: knowledge only shrinks and always contains the real obstacles, so
-        the world the tick flies meanwhile is a superset of the newer one.
-        """
-        while self.controller is None:
-            await self.clock.sleep(0.05)
-        seen = None
-        while True:
-            pos = self.telemetry.position
-            if pos is not None and pos is not seen:
-                seen = pos
-                p: Position = pos.value  # type: ignore[assignment]
-                state = VehicleState(p.x_m, p.y_m, 0.0)
-                new = await asyncio.to_thread(mapping.update, state, self.clock.now_s())
-                if new is not None:
-                    self.slots.world = new
-                    log.debug("knowledge update: %d obstacle parts known", len(new.obstacles))
-            await self.clock.sleep(mapping.period_s)
 
     def _encode(self, cmd: Command) -> bytes:
         limits = self.controller.limits if self.controller is not None else None

@@ -1,4 +1,4 @@
-"""`world: {sensing: mavlink, ...}`: the vehicle's own range sensors feed the shadow-mapped world (docs/range_sensing.md, 9).
+"""`world: {sensing: mavlink, ...}`: the vehicle's range sensors feed the shadow-mapped world (docs/range_sensing.md).
 
     world:
       sensing: mavlink
@@ -19,7 +19,8 @@ tolerance), `telemetry_clock` (the source stamps the vehicle's boot clock: no ma
 is the loader's (`check_ranges`).
 
 >>> from pathlib import Path
->>> c = ranges_section(Reader("a.yaml", Path(".")), {"sensing": "mavlink", "range_m": 40, "sources": {"l": {"component": 158}}})
+>>> doc = {"sensing": "mavlink", "range_m": 40, "sources": {"l": {"component": 158}}}
+>>> c = ranges_section(Reader("a.yaml", Path(".")), doc)
 >>> c.model_for(158, "obstacle_distance").beam.value, c.model_for(1, "distance_sensor").beam.value
 ('sector', 'ray')
 """

@@ -10,11 +10,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from avoidd.daemon.arming import ArmingConfig
+from avoidd.daemon.config.ranges import RangeSensingConfig
 from avoidd.daemon.protocol import Autopilot, VehicleType
 from avoidd.daemon.recording import RecordingConfig
 from avoidd.daemon.transport import Endpoint
 from avoidd.errors import InputError
-from avoidd.daemon.config.ranges import RangeSensingConfig
 from avoidd.files.scenario import Scenario
 from avoidd.files.signing import SigningConfig
 from avoidd.files.worldfiles import GeoWorld

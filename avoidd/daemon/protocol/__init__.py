@@ -54,7 +54,6 @@ from avoidd.daemon.protocol.encode import (
     TYPE_MASK_VELOCITY_YAW_RATE,
     Encoder,
 )
-from avoidd.daemon.protocol.ranges import BadScan, DistanceSensorGroups, RangeDecoder, ScanReceived
 from avoidd.daemon.protocol.events import (
     Attitude,
     CommandAck,
@@ -69,6 +68,7 @@ from avoidd.daemon.protocol.events import (
     Position,
     WindEstimate,
 )
+from avoidd.daemon.protocol.ranges import BadScan, DistanceSensorGroups, RangeDecoder, ScanReceived
 
 __all__ = [
     "Autopilot",

@@ -152,12 +152,16 @@ class DistanceSensorGroups:
         rs = [readings[k] for k in sorted(readings)]
         lo, hi = max(r.min_m for r in rs), min(r.max_m for r in rs)
         if hi <= lo:
-            return BadScan("DISTANCE_SENSOR", "range", f"the sectors' ranges do not overlap ({lo:g} / {hi:g} m)", source)
+            return BadScan(
+                "DISTANCE_SENSOR", "range", f"the sectors' ranges do not overlap ({lo:g} / {hi:g} m)", source
+            )
         angles = tuple(-math.radians(SECTOR_DEG * r.orientation) for r in rs)
         dist = tuple(r.distance_m for r in rs)
         width = (math.radians(SECTOR_DEG),) * len(rs)
         try:
-            return ScanReceived(RangeScan(source, t_ms * 1e-3, ScanFrame.BODY, angles, width, dist, lo, hi), "DISTANCE_SENSOR")
+            return ScanReceived(
+                RangeScan(source, t_ms * 1e-3, ScanFrame.BODY, angles, width, dist, lo, hi), "DISTANCE_SENSOR"
+            )
         except ScanError as e:
             return BadScan("DISTANCE_SENSOR", _kind(e), e.message, source)
 
