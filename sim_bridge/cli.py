@@ -22,6 +22,7 @@ from avoidd.files.trajectory_csv import AUTOPILOT_MODE, WIND_COLUMNS, write_traj
 from avoidd.frames import GeoOrigin
 from sim_bridge.clock import ScaledClock
 from sim_bridge.emulator import DEFAULT_ORIGIN, Emulator
+from sim_bridge.lidar import LidarPublisher, lidar_of
 from sim_bridge.modes import Autopilot, Flavour, VehicleType, parse_mode
 from sim_bridge.realism import Realism
 from sim_bridge.transport import parse_address
@@ -112,6 +113,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--accel-limit", type=float, metavar="M_S2", help="shed speed when U omega exceeds this")
     p.add_argument("--roll-lag", type=float, metavar="S", help="plane: first-order bank lag time constant")
     p.add_argument("--delay-s", type=float, help="command delay T_d (default: the scenario's)")
+    p.add_argument(
+        "--lidar",
+        action="store_true",
+        help="publish the scenario's obstacles as a lidar sees them (its sensing block: sectors, rate, range, noise, "
+        "dropout, latency) from component 158: OBSTACLE_DISTANCE, MAV_FRAME_BODY_FRD (docs/range_sensing.md)",
+    )
+    p.add_argument(
+        "--lidar-format",
+        choices=("obstacle_distance", "distance_sensor"),
+        default="obstacle_distance",
+        help="with --lidar: OBSTACLE_DISTANCE (default) or ArduPilot's 8-sector proximity as DISTANCE_SENSOR",
+    )
     p.add_argument("--quiet", action="store_true", help="no status line on stderr")
     p.add_argument("--debug", action="store_true", help="the traceback of an unexpected error, and RuntimeWarnings")
     p.add_argument("--signing-key", metavar="FILE", help="MAVLink 2 signing key (32 bytes: raw, hex or base64)")
@@ -163,6 +176,9 @@ def make_emulator(args: argparse.Namespace) -> tuple[Emulator, str]:
         delay_s=args.delay_s,
         realism=args.realism,
         altitude_m=args.altitude,
+        lidar=LidarPublisher(scenario, lidar_of(scenario, args.lidar_format), args.lidar_format)
+        if args.lidar
+        else None,
     )
     if args.signing_key:
         import time

@@ -20,6 +20,7 @@ from avoidd.files.scenario import Scenario
 from avoidd.frames import GeoOrigin
 from avoidd.vehicle import VehicleState
 from sim_bridge.clock import Clock, ScaledClock
+from sim_bridge.lidar import LidarPublisher
 from sim_bridge.modes import Autopilot, Flavour, Mode, VehicleType, parse_mode
 from sim_bridge.realism import Realism
 from sim_bridge.routing import Router
@@ -51,6 +52,8 @@ class Emulator:
         delay_s: float | None = None,
         realism: Realism | str | None = None,  # None: ArduPlane for an ArduPilot plane, else ideal
         altitude_m: float | None = None,
+        lidar: LidarPublisher
+        | None = None,  # --lidar: the scenario's obstacles as OBSTACLE_DISTANCE (sim_bridge.lidar)
     ) -> None:
         self.flavour = Flavour(Autopilot(autopilot), VehicleType(vehicle_type))
         mode = mode if isinstance(mode, Mode) else parse_mode(self.flavour, mode)
@@ -61,6 +64,7 @@ class Emulator:
         self.link = VehicleLink(self.vehicle, LinkConfig(origin, rate_hz))
         self.router = Router(self.link.config.system_id, self.link.config.component_id)
         self.origin = origin
+        self.lidar = lidar
         self.clock: Clock = clock or ScaledClock()
         self.local_address: tuple[str, int] | None = None
         self._endpoints: list[Endpoint] = []
@@ -137,14 +141,23 @@ class Emulator:
             while True:
                 now = self.now_s()
                 self.vehicle.advance_to(now)
-                for buf in self.link.poll(now):
+                frames = self.link.poll(now)
+                if self.lidar is not None:  # its own component's frames, on the same links
+                    self.lidar.observe(now, self.vehicle.kinematics.pose)
+                    frames += self.lidar.poll(now)
+                for buf in frames:
                     for endpoint in self._endpoints:
                         endpoint.send(buf)
                 if now >= wake_s:
                     wake_s = next_wake_s(wake_s, self._tick_s(), now)
                 # Woken when a message is due, too: a pass a little early for it would send it a whole
                 # pass late (a 40 ms gap in a 50 Hz stream).
-                await self.clock.sleep(min(wake_s, self.link.next_due_s(now)) - self.now_s())
+                due = (
+                    self.link.next_due_s(now)
+                    if self.lidar is None
+                    else min(self.link.next_due_s(now), self.lidar.next_due_s())
+                )
+                await self.clock.sleep(min(wake_s, due) - self.now_s())
         finally:
             for endpoint in self._endpoints:
                 endpoint.close()

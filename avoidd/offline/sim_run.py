@@ -34,7 +34,7 @@ import math
 import signal
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from avoidd.clock import ScaledClock
@@ -122,7 +122,7 @@ STARTUP_SLACK_S = 10.0  # scenario seconds past max_time_s before giving up on a
 
 
 def _sim_config(sc: Scenario, scenario_path: str, origin: tuple[float, float, float], autopilot: str, vtype: str):  # type: ignore[no-untyped-def]
-    doc = {
+    doc: dict[str, object] = {
         "connection": "udpin:127.0.0.1:0",
         "autopilot": {"flavour": autopilot, "type": vtype, "sysid": 1, "compid": 1},
         "world": {"scenario": str(Path(scenario_path).resolve())},
@@ -135,6 +135,8 @@ def _sim_config(sc: Scenario, scenario_path: str, origin: tuple[float, float, fl
         "failsafe": {"telemetry_timeout_s": max(0.5, 5.0 * sc.limits.step_s)},
         "recording": {"enabled": False},  # fly() records the session itself, into the output's session.tlog
     }
+    if sc.sensing is not None and sc.sensing.model == "ranges":  # the emulator's lidar; nothing known from the file
+        doc.update(lidar_world(sc))
     if sc.wind is not None:  # the emulator's estimate, read as from an autopilot; the scenario's wind the fallback
         w = sc.wind
         doc["wind"] = {
@@ -145,9 +147,27 @@ def _sim_config(sc: Scenario, scenario_path: str, origin: tuple[float, float, fl
     return parse_config(doc, f"--sim {scenario_path}")
 
 
+def lidar_world(sc: Scenario) -> dict[str, object]:
+    """The daemon's side of a `sensing: {model: ranges}` scenario: world: {sensing: mavlink} fed by sim-bridge
+    --lidar (component 158, OBSTACLE_DISTANCE stamped on the vehicle's boot clock), the vehicle and the target
+    given, so that nothing of the scenario's obstacles is known to the daemon."""
+    s, lim = sc.sensing, sc.limits
+    assert s is not None
+    lidar = {"component": 158, "beam": "sector", "range_error_m": s.noise_m + 0.005, "latency_s": s.latency_s}
+    return {
+        "world": {
+            "sensing": "mavlink", "range_m": s.range_m, "rate_hz": s.rate_hz, "max_latency_s": s.latency_s + 0.02,
+            "allow_short_range": s.allow_short_range, "sources": {"lidar": {**lidar, "telemetry_clock": True}},
+        },
+        "vehicle": {"speed_m_s": lim.speed_m_s, "max_turn_rate_rad_s": lim.max_turn_rate_rad_s, "delay_s": lim.delay_s,
+                    "tolerance_m": lim.tolerance_m},
+        "target": list(sc.target),
+    }  # fmt: skip
+
+
 def emulator_command(
     scenario_path: str, port: int, *, speedup: float, autopilot: str, vehicle_type: str, trajectory: Path,
-    realism: str = "ideal",
+    realism: str = "ideal", lidar: bool = False,
 ) -> list[str]:  # fmt: skip
     """The emulator's command line: the one a second terminal would run, on loopback."""
     # A copter or rover waits at the start in HOLD until the daemon takes it into GUIDED, so that the
@@ -158,7 +178,7 @@ def emulator_command(
         "--autopilot", autopilot, "--type", vehicle_type, "--mode", start_mode,
         "--origin", ",".join(repr(v) for v in SIM_ORIGIN),
         "--connect", f"udpout:127.0.0.1:{port}", "--speedup", repr(speedup),
-        "--trajectory-out", str(trajectory), "--realism", realism,
+        "--trajectory-out", str(trajectory), "--realism", realism, *(["--lidar"] if lidar else []),
     ]  # fmt: skip
 
 
@@ -175,14 +195,6 @@ async def fly(
     """Fly the scenario over MAVLink against the emulator (a child process); write the outputs; return the result."""
     clock = ScaledClock(speedup)  # InputError for a speedup that is not a positive number
     sc = load_scenario(scenario_path)
-    if sc.sensing is not None and sc.sensing.model == "ranges":
-        # The daemon does not ingest range scans yet (issue #13's MAVLink part): it would fly the object-level
-        # sensor instead, which is not what the file says. Refuse rather than mislead.
-        raise InputError(
-            f"{scenario_path}: sensing.model",
-            "ranges is flown headless only for now (avoidd simulate, avoidd campaign --kind ranges); "
-            "avoidd --sim needs the daemon's OBSTACLE_DISTANCE ingest",
-        )
     cfg = _sim_config(sc, scenario_path, SIM_ORIGIN, autopilot, vehicle_type)
     prepare_output_dir(out_dir)
     tlog_path, log_path = out_dir / "session.tlog", out_dir / "session.log"
@@ -214,7 +226,7 @@ async def fly(
         wall0 = time.perf_counter()
         cmd = emulator_command(
             scenario_path, port, speedup=speedup, autopilot=autopilot, vehicle_type=vehicle_type, trajectory=traj_path,
-            realism=realism,
+            realism=realism, lidar=sc.sensing is not None and sc.sensing.model == "ranges",
         )  # fmt: skip
         proc = await asyncio.create_subprocess_exec(*cmd, stdin=asyncio.subprocess.DEVNULL, stderr=child_log)
         try:
@@ -229,6 +241,10 @@ async def fly(
     if not traj_path.exists():
         raise ServiceError(f"the emulator wrote no trajectory (exit code {proc.returncode}; see {log_path})")
     result = sim_result(sc, read_emulator_trajectory(traj_path), modes, wall)
+    feed = getattr(svc.sensing, "feed", None)
+    if feed is not None:  # the daemon's range knowledge: known_obstacles.geojson, as `avoidd simulate` writes it
+        result = replace(result, knowledge=feed)
+        log.info("range scans over MAVLink: %s", feed.summary())
     traj_path.unlink()
     write_outputs(result, out_dir, plot=plot, title=f"{sc.name} over MAVLink ({autopilot} {vehicle_type} x{speedup:g})")
     return SimOutcome(result, out_dir, tlog_path)
