@@ -68,7 +68,7 @@ def source_name(sysid: int, compid: int, message: str) -> str:
 
 def _kind(e: ScanError) -> str:
     text = e.message
-    for key, kind in (("NaN", "nan"), ("nan", "nan"), ("wrong lengths", "wrong_length"), ("increment", "increment")):
+    for key, kind in (("NaN", "nan"), ("nan", "nan"), ("wrong lengths", "wrong_length"), ("increment", "increment"), ("empty", "empty")):
         if key in text:
             return kind
     return text.split(":", 1)[0].split("[", 1)[0]
@@ -100,7 +100,7 @@ def obstacle_distance_scan(m: mavlink.MAVLink_message, source: str) -> RangeScan
     for d in raw[:n]:
         dist.append(None if d == UINT16_MAX else math.inf if d == hi_cm + 1 else d * 0.01)
     if all(d is None for d in dist):
-        raise ScanError(where, "distances: no sector has information (range)")
+        raise ScanError(where, "distances: every sector is UINT16_MAX (empty: no information at all)")
     angles = tuple(zero_rad - math.radians(off + j * inc_deg) for j in range(n))
     return RangeScan(
         source, m.time_usec * 1e-6, frame, angles, (math.radians(abs(inc_deg)),) * n, tuple(dist), lo_cm * 0.01,

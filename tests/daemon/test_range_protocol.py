@@ -1,0 +1,134 @@
+"""Range messages at the MAVLink boundary (#13): real pymavlink-encoded OBSTACLE_DISTANCE and DISTANCE_SENSOR frames
+through `Connection.receive_data`, their exact semantics in the core's frame, and bad scans dropped and counted."""
+
+from __future__ import annotations
+
+import logging
+import math
+
+import pytest
+from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+from avoidd.daemon.config.ranges import RangeSensingConfig
+from avoidd.daemon.protocol import Attitude, BadScan, Connection, Position, ScanReceived
+from avoidd.daemon.range_feed import RangeFeed
+from avoidd.sensing.scan import ScanFrame
+from avoidd.vehicle import VehicleLimits
+
+U16 = 65535
+BODY, NED = mavlink.MAV_FRAME_BODY_FRD, mavlink.MAV_FRAME_LOCAL_NED
+
+
+def od_frame(
+    distances: list[int], *, sysid: int = 1, compid: int = 158, increment: int = 5, increment_f: float = 0.0,
+    offset: float = 0.0, frame: int = BODY, lo: int = 20, hi: int = 4000, t_us: int = 1_500_000,
+) -> bytes:  # fmt: skip
+    mav = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=compid)
+    d = distances + [U16] * (72 - len(distances))
+    return mav.obstacle_distance_encode(t_us, 0, d, increment, lo, hi, increment_f, offset, frame).pack(mav)
+
+
+def ds_frame(orientation: int, cm: int, *, t_ms: int = 2000, compid: int = 1, lo: int = 20, hi: int = 3000) -> bytes:
+    mav = mavlink.MAVLink(None, srcSystem=1, srcComponent=compid)
+    return mav.distance_sensor_encode(t_ms, lo, hi, cm, 0, 10 + orientation, orientation, 0).pack(mav)
+
+
+def received(*frames: bytes) -> list[object]:
+    conn = Connection(autopilot_sysid=1, autopilot_compid=1)
+    return [ev for f in frames for ev in conn.receive_data(f)]
+
+
+def test_obstacle_distance_semantics_in_the_core_frame() -> None:
+    # 72 sectors of 5 deg from the nose, clockwise: a return at 12.34 m, no information, nothing within range
+    (ev,) = received(od_frame([1234, U16, 4001] + [4001] * 69))
+    assert isinstance(ev, ScanReceived) and ev.message == "OBSTACLE_DISTANCE"
+    s = ev.scan
+    assert s.source == "1:158 obstacle_distance" and s.frame is ScanFrame.BODY and s.time_s == 1.5
+    assert s.distances_m[:3] == (12.34, None, math.inf) and len(s.distances_m) == 72
+    assert s.angles_rad[1] == pytest.approx(-math.radians(5.0))  # 5 deg clockwise = -5 deg counter-clockwise
+    assert s.widths_rad[0] == pytest.approx(math.radians(5.0))
+    assert (s.min_range_m, s.max_range_m) == (0.2, 40.0)
+    assert s.readings()[:3] == ("return", "none", "clear")
+
+
+def test_increment_f_wins_and_north_frames_turn_to_east() -> None:
+    # increment_f 10 deg over increment 5: 36 sectors; LOCAL_NED: element 0 at north + offset 90 (east) = 0 rad
+    (ev,) = received(od_frame([500] * 36, increment=5, increment_f=10.0, offset=90.0, frame=NED))
+    assert isinstance(ev, ScanReceived)
+    s = ev.scan
+    assert len(s.distances_m) == 36 and s.frame is ScanFrame.WORLD
+    assert s.angles_rad[0] == pytest.approx(0.0) and s.angles_rad[9] == pytest.approx(-math.pi / 2)  # south
+
+
+def test_a_reading_below_min_distance_is_ignored() -> None:
+    (ev,) = received(od_frame([10, 500] + [4001] * 70))
+    assert isinstance(ev, ScanReceived) and ev.scan.readings()[:2] == ("none", "return")
+
+
+@pytest.mark.parametrize(
+    ("frame", "kind"),
+    [
+        (od_frame([500] * 72, frame=mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT), "frame"),
+        (od_frame([500] * 72, increment=0), "increment"),
+        (od_frame([500] * 72, increment=10), "wrong_length"),  # 36 sectors of 10 deg, then values past them
+        (od_frame([500] * 72, increment_f=float("nan")), "nan"),
+        (od_frame([500] * 72, sysid=7), "system"),
+        (od_frame([U16] * 72), "empty"),  # no sector has information
+        (od_frame([500] * 72, lo=500, hi=400), "range"),
+    ],
+)
+def test_bad_obstacle_distance_is_a_bad_scan(frame: bytes, kind: str) -> None:
+    (ev,) = received(frame)
+    assert isinstance(ev, BadScan) and ev.kind == kind and "\n" not in ev.reason
+
+
+def test_distance_sensor_sectors_of_one_time_are_one_scan() -> None:
+    frames = [ds_frame(k, 500 + 100 * k) for k in range(8)]
+    evs = received(ds_frame(mavlink.MAV_SENSOR_ROTATION_PITCH_90, 800), *frames)  # id 19, up: ignored
+    (ev,) = evs
+    assert isinstance(ev, ScanReceived) and ev.message == "DISTANCE_SENSOR"
+    s = ev.scan
+    assert s.source == "1:1 distance_sensor" and s.time_s == 2.0 and len(s.distances_m) == 8
+    assert s.distances_m[2] == 7.0 and s.angles_rad[2] == pytest.approx(-math.pi / 2)  # YAW_90: to the right
+    assert s.widths_rad[0] == pytest.approx(math.pi / 4)
+
+
+def test_a_partial_distance_sensor_group_goes_when_the_next_time_begins() -> None:
+    evs = received(ds_frame(0, 3000), ds_frame(4, 700), ds_frame(0, 900, t_ms=2100))
+    (ev,) = evs
+    assert isinstance(ev, ScanReceived)
+    assert ev.scan.distances_m == (math.inf, 7.0)  # at max_distance: nothing within range
+
+
+def feed() -> RangeFeed:
+    f = RangeFeed(RangeSensingConfig(range_m=40.0), position_source="local")
+    f.start(VehicleLimits(10.0, 0.5, 0.05, 0.02, 1.5))
+    return f
+
+
+def test_bad_scans_are_counted_logged_once_per_kind_and_assert_nothing(caplog: pytest.LogCaptureFixture) -> None:
+    caplog.set_level(logging.WARNING, logger="avoidd.ranges")
+    f = feed()
+    f.on_event(Attitude(0.0, 0.0, 0.0, 0.0, 1000), 0.0)
+    f.on_event(Position(0.0, 0.0, 0.0, 0.0, 1000, "local"), 0.0)
+    for ev in received(*[od_frame([500] * 72, increment=0)] * 3, *[od_frame([500] * 72, sysid=9)] * 2):
+        f.on_event(ev, 0.01)
+    f.drain()
+    assert f.bad == {"increment": 3, "system": 2} and f.applied == 0
+    assert f.mapping is not None and f.mapping.grid is not None and f.mapping.grid.known_count() == 0
+    lines = [r.getMessage() for r in caplog.records]
+    assert len(lines) == 2 and all("further ones counted" in line for line in lines)
+
+
+def test_a_scan_is_applied_on_the_boot_clock_and_counted() -> None:
+    f = feed()
+    f.on_event(Attitude(math.pi / 2, 0.0, 0.0, 0.0, 1000), 5.0)
+    f.on_event(Position(0.0, 0.0, 0.0, 10.0, 1000, "local"), 5.0)
+    f.on_event(Position(0.0, 1.0, 0.0, 10.0, 1100, "local"), 5.1)
+    (ev,) = received(od_frame([1000] * 72, t_us=1_050_000, lo=20, hi=4000))
+    f.on_event(ev, 5.12)  # at 1.12 s on the boot clock (a source with no latency configured: placed on arrival)
+    f.drain()
+    assert f.applied == 0  # newer than the newest pose: it waits for the next one
+    f.on_event(Position(0.0, 2.0, 0.0, 10.0, 1200, "local"), 5.2)
+    world = f.drain()
+    assert f.applied == 1 and world is not None and f.summary()["poses"] == 3
