@@ -103,22 +103,24 @@ def _source(r: Reader, name: str, v: Any) -> RangeSource:
         raise r.fail(f"{key}.offset_m", f"must be [forward, right] metres, got {off!r}")
     fwd, right = (r.number(x, f"{key}.offset_m[{i}]") for i, x in enumerate(off))
     clock = r.boolean(m["telemetry_clock"], f"{key}.telemetry_clock") if "telemetry_clock" in m else False
+    values = {
+        "beam_half_width_rad": math.radians(num("beam_half_width_deg")),
+        "range_error_m": num("range_error_m"),
+        "angle_error_rad": math.radians(num("angle_error_deg")),
+        "position_error_m": num("position_error_m"),
+        "time_error_s": num("time_error_s"),
+        "min_latency_s": num("latency_s"),
+    }
     try:
         model = SourceModel(
             beam=Beam(beam),
-            beam_half_width_rad=math.radians(num("beam_half_width_deg")),
-            range_error_m=num("range_error_m"),
-            angle_error_rad=math.radians(num("angle_error_deg")),
-            position_error_m=num("position_error_m"),
-            time_error_s=num("time_error_s"),
-            min_latency_s=num("latency_s"),
             telemetry_clock=clock,
             yaw_offset_rad=-math.radians(yaw_deg),  # MAVLink's clockwise degrees -> the core's CCW radians, once
             offset_m=(fwd, -right),
+            **values,
         )
-    except InputError as e:
-        field_name = e.message.split(":", 1)[0]
-        raise r.fail(f"{key}.{field_name}", e.message.split(": ", 1)[-1]) from None
+    except InputError as e:  # the model's own bounds (a half-width above 90 deg, an angle error above 45)
+        raise r.fail(key, e.message) from None
     return RangeSource(name, comp, model, "beam" in m)
 
 

@@ -68,7 +68,13 @@ def source_name(sysid: int, compid: int, message: str) -> str:
 
 def _kind(e: ScanError) -> str:
     text = e.message
-    for key, kind in (("NaN", "nan"), ("nan", "nan"), ("wrong lengths", "wrong_length"), ("increment", "increment"), ("empty", "empty")):
+    for key, kind in (
+        ("NaN", "nan"),
+        ("nan", "nan"),
+        ("wrong lengths", "wrong_length"),
+        ("increment", "increment"),
+        ("empty", "empty"),
+    ):
         if key in text:
             return kind
     return text.split(":", 1)[0].split("[", 1)[0]
