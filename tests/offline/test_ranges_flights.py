@@ -167,12 +167,20 @@ def test_the_refused_range_is_the_derivations_bound() -> None:
         parse_scenario(with_sensing(range_m=math.floor(need * 100) / 100), "r.yaml")
 
 
-def test_avoidd_sim_refuses_a_ranges_scenario_until_the_daemon_ingests_scans(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
-    """The daemon would fly the object-level sensor instead: refused with one line, exit 2, nothing flown."""
-    assert main(["--sim", str(EXAMPLES / "lidar_multiple.yaml"), "--out", str(tmp_path / "sim")]) == 2
-    err = capsys.readouterr().err
-    assert "sensing.model: ranges is flown headless only for now" in err and err.count("\n") == 1
-    assert not (tmp_path / "sim" / "session.tlog").exists()
+def test_avoidd_sim_flies_a_ranges_scenario_through_the_daemons_scans(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    """The emulator's lidar on, the daemon on world: {sensing: mavlink} (nothing known from the file): it arrives,
+    the swept trajectory misses the real obstacles, and known_obstacles.geojson holds the scans' knowledge."""
+    from tests.daemon.test_range_loopback import scenario_file
+    from tests.offline.test_sim_cli import read_trajectory
+
+    path = scenario_file(tmp_path)
+    out = tmp_path / "sim"
+    assert main(["--sim", str(path), "--out", str(out), "--speedup", "8", "--no-plot"]) == 0, capsys.readouterr().err
+    assert_no_collision(load_scenario(path), read_trajectory(out))
+    known = json.loads((out / "known_obstacles.geojson").read_text())
+    assert known["properties"]["scans"]["applied"] > 100 and not known["properties"]["bad"]
+    assert known["features"] and known["features"][0]["properties"]["kind"] == "known_cells"
+    assert (out / "session.tlog").stat().st_size > 0
 
 
 def test_a_ranges_campaign_reports_and_draws_its_worst_worlds(tmp_path: Path) -> None:
