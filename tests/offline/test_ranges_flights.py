@@ -180,7 +180,16 @@ def test_avoidd_sim_flies_a_ranges_scenario_through_the_daemons_scans(tmp_path: 
     known = json.loads((out / "known_obstacles.geojson").read_text())
     assert known["properties"]["scans"]["applied"] > 100 and not known["properties"]["bad"]
     assert known["features"] and known["features"][0]["properties"]["kind"] == "known_cells"
-    assert (out / "session.tlog").stat().st_size > 0
+    # Replay of the session's tlog (the emulator's OBSTACLE_DISTANCE from component 158 in it): the knowledge
+    # rebuilt with the decisions, and known_obstacles.geojson written.
+    rep = tmp_path / "replay"
+    assert main(["replay", str(out / "session.tlog"), "--world", str(path), "--out", str(rep), "--no-plot"]) == 0
+    summary = json.loads((rep / "summary.json").read_text())
+    r = summary["ranges"]
+    assert r["applied"] >= known["properties"]["scans"]["applied"] - 2 and set(r["bad"]) <= {"no_pose"}
+    assert summary["interventions"] > 0  # the supervisor avoided what the replayed scans showed (nothing was known)
+    replayed = json.loads((rep / "known_obstacles.geojson").read_text())
+    assert replayed["features"][0]["properties"]["cells"] > 0.5 * known["features"][0]["properties"]["cells"]
 
 
 def test_a_ranges_campaign_reports_and_draws_its_worst_worlds(tmp_path: Path) -> None:

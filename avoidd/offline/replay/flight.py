@@ -16,6 +16,8 @@ counted and ignored):
   the EKF's, or a GPS_GLOBAL_ORIGIN). The first usable kind is kept for the
   whole flight so positions never jump between frames;
 * heading: ATTITUDE yaw, or GLOBAL_POSITION_INT hdg when there is no ATTITUDE;
+* range scans: OBSTACLE_DISTANCE and DISTANCE_SENSOR of its system, any component: the knowledge rebuilt as
+  the daemon builds it and flown by the supervisor (`avoidd.offline.replay.ranges`);
 * wind: WIND (ArduPilot) or WIND_COV (PX4), when the log has them: the flight is then replayed
   in wind, on the ground track (`avoidd.offline.replay.wind`).
 
@@ -34,6 +36,7 @@ from typing import Any
 
 from avoidd.files.tlog import TlogStats, read_tlog
 from avoidd.frames import GeoOrigin, local_from_ned
+from avoidd.offline.replay.ranges import ReplayRanges
 from avoidd.offline.replay.result import ReplayResult
 from avoidd.offline.replay.ticker import Ticker
 from avoidd.offline.replay.wind import ReplayWind
@@ -90,6 +93,7 @@ def replay(
     ap: tuple[int, int] | None = None
     geodetic_world = world.geo is not None
     done = 0
+    ranges: ReplayRanges | None = None  # OBSTACLE_DISTANCE / DISTANCE_SENSOR in the log (avoidd.offline.replay.ranges)
     for rec in read_tlog(data, st):
         if progress is not None and rec.end > done + 65536:
             progress(rec.end - done)
@@ -113,6 +117,11 @@ def replay(
                 res.armed_heartbeats += armed
                 tk.arm(armed)
             continue
+        if ReplayRanges.is_range(kind) and ap is not None and src[0] == ap[0]:  # any component of its system
+            if ranges is None:
+                res.ranges = ranges = ReplayRanges(ap[0], lim)
+            ranges.message(kind, msg, rec.t_s)
+            continue
         if src != ap:
             continue
         t = rec.t_s
@@ -124,6 +133,8 @@ def replay(
         xy: tuple[float, float] | None = None
         if kind == "ATTITUDE":
             tk.yaw = msg.yaw
+            if ranges is not None:
+                ranges.attitude(msg, t)
         elif kind in ("WIND", "WIND_COV"):
             tk.wind.message(kind, msg, t)
         elif kind == "HOME_POSITION" and home is None:
@@ -155,10 +166,17 @@ def replay(
             res.skipped_samples[f"{kind}: more than {MAX_POSITION_M:g} m from the origin"] += 1
             xy = None
         if xy is not None:
+            cell = max(2.0 * lim.turn_radius_m, 1.0)
             if tk.sup is None:
                 res.obstacles = world.obstacles(res.origin)
-                cell = max(2.0 * lim.turn_radius_m, 1.0)
-                tk.sup = Supervisor(KnownWorld(res.obstacles, cell_m=cell), lim, world.target or (0.0, 0.0))
+                known_obs = () if world.sensed_only else res.obstacles  # a ranges scenario: only what was sensed
+                tk.sup = Supervisor(KnownWorld(known_obs, cell_m=cell), lim, world.target or (0.0, 0.0))
+            if ranges is not None:  # the scans' knowledge, handed to the supervisor before the next tick
+                ranges.position(xy, msg, t)
+                new = ranges.world(() if world.sensed_only else res.obstacles, cell)
+                if new is not None:
+                    tk.sup = tk.sup.with_world(new)
+                    tk.mem = Supervisor.forget_neighbourhood(tk.mem) if tk.mem is not None else None
             tk.fix(xy, t)
     if progress is not None:
         progress(len(data) - done)

@@ -46,7 +46,7 @@ def timeline(res: ReplayResult) -> list[str]:
 
 
 def write_outputs(res: ReplayResult, out: Path, plot: bool = True) -> None:
-    """summary.json, decisions.csv (every intervention tick) and plot.png."""
+    """summary.json, decisions.csv (every intervention tick), known_obstacles.geojson (with range scans), plot.png."""
     import csv
     import json
 
@@ -58,6 +58,9 @@ def write_outputs(res: ReplayResult, out: Path, plot: bool = True) -> None:
         w.writerow(DECISIONS_HEADER)
         for t, x, y, r, m, c in res.commands:
             w.writerow((f"{t - t0:.3f}", f"{x:.3f}", f"{y:.3f}", f"{r:.5f}", m, f"{c:.3f}"))
+    known = res.ranges.geojson() if res.ranges is not None else None
+    if known is not None:  # the scans' knowledge, as `avoidd simulate` and `avoidd --sim` write it
+        (out / "known_obstacles.geojson").write_text(json.dumps(known) + "\n", encoding="utf-8")
     if plot and res.track:
         plot_replay(res, out / "plot.png")
 
@@ -162,6 +165,9 @@ def run(
         f"{res.origin_source or 'the scenario frame'}), {len(res.transitions)} transitions, "
         f"{res.interventions} interventions -> {out}"
     )
+    rs = res.ranges.summary() if res.ranges is not None else None
+    if rs is not None:
+        print(f"{tlog}: range scans: {rs} -> known_obstacles.geojson")
     w = res.wind
     if w is not None and w.active:  # which wind it flew with (summary.json has each one)
         print(f"{tlog}: in wind: {w.messages} {w.message_kind} messages, {w.changes} winds flown, "

@@ -39,6 +39,7 @@ class ReplayResult:
     transitions: list[dict[str, Any]] = field(default_factory=list)
     mode_time_s: dict[str, float] = field(default_factory=dict)
     obstacles: tuple[Obstacle, ...] = ()
+    ranges: Any = None  # the logged range scans and their knowledge (avoidd.offline.replay.ranges.ReplayRanges)
     wind: Any = None  # the logged wind and the limits flown in it (avoidd.offline.replay.wind.ReplayWind)
 
     @property
@@ -81,4 +82,5 @@ class ReplayResult:
             "interventions": self.interventions,
             "mode_time_s": {m.value: round(self.mode_time_s.get(m.value, 0.0), 3) for m in Mode},
             "wind": None if self.wind is None else self.wind.summary(),
+            "ranges": None if self.ranges is None else self.ranges.summary(),
         }

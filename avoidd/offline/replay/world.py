@@ -31,6 +31,7 @@ class ReplayWorld:
     limit_sources: Mapping[str, str] | None = None  # a world file's: where each limit came from (replay.limits)
     flags: Mapping[str, float] = field(default_factory=dict)  # the limits given on the command line
     wind: Wind | None = None  # a windy scenario's wind: its gusts and the fallback of a replay in wind
+    sensed_only: bool = False  # a `sensing: {model: ranges}` scenario: its obstacles are sensed, not known
 
     def with_log_params(self, params: Mapping[str, float]) -> ReplayWorld:
         """A world file's limits again, with the autopilot's parameters read from the log (replay.limits)."""
@@ -63,7 +64,10 @@ def load_world(path: str, limits: dict[str, float] | None = None, max_bytes: int
     from avoidd.files.scenario import load_scenario
 
     sc = load_scenario(path, max_bytes=max_bytes)
-    return ReplayWorld(path, sc.limits, local=sc.obstacles, target=sc.target, origin=sc.origin, wind=sc.wind)
+    sensed = sc.sensing is not None and sc.sensing.model == "ranges"
+    return ReplayWorld(
+        path, sc.limits, local=sc.obstacles, target=sc.target, origin=sc.origin, wind=sc.wind, sensed_only=sensed
+    )
 
 
 def parse_origin(text: str) -> GeoOrigin:
