@@ -110,6 +110,8 @@ def _cmd_check_config(args: argparse.Namespace) -> int:
     sources = [f"scenario {cfg.scenario.name!r}" if cfg.scenario is not None else ""]
     sources += [f"{len(world.files)} world file(s), {len(world.obstacles)} zone(s)" if world.files else ""]
     sources += ["the autopilot's fence" if world.fence else ""]
+    r = world.ranges
+    sources += [f"range sensors over MAVLink (range {r.range_m:g} m, {len(r.sources)} source(s))" if r else ""]
     line = (
         f"{args.file}: ok: {link}, autopilot {cfg.autopilot.flavour.value}/{cfg.autopilot.type.value} "
         f"sysid {cfg.autopilot.sysid}, mission {cfg.mission}, world: {', '.join(s for s in sources if s) or 'none'}"

@@ -36,6 +36,30 @@ world: {scenario: ../examples/fig7_02_convex_polygon.yaml, sensing: scenario}
 #       - {path: /etc/avoidd/field.plan}
 #     fence: true
 #     fence_refresh_s: 30
+# Or the vehicle's own range sensors (docs/range_sensing.md, section 9): sensing: mavlink ingests
+# OBSTACLE_DISTANCE and DISTANCE_SENSOR from the vehicle's system (autopilot.sysid), any component, into
+# the shadow-mapped knowledge (eq. 6.1 on the returns' shadows), updated off the control tick; nothing is
+# known beforehand (no scenario, files or fence beside it yet: give vehicle and target). range_m is the R
+# the guarantee is checked with at load, (R1) R >= 2 r_c + eps + U (P + L + T_d + 2 tau) + e + sqrt(2)
+# (c + p), with P = 1 / rate_hz and L = max_latency_s: a shorter one is refused unless allow_short_range:
+# true (then a warning, and no guarantee). The daemon waits for the first scan before it engages (10 s,
+# then it stops with an error). Per source (by component id; any other component gets its message's
+# default): beam sector (a dense lidar: the minimum over the sector; OBSTACLE_DISTANCE's default), ray
+# (one beam of beam_half_width_deg, default 0: ArduPilot's proximity, DISTANCE_SENSOR's default; asserts
+# no free area) or points; yaw_offset_deg (mounting, clockwise from the nose); offset_m [forward, right];
+# range_error_m (returns widened towards the vehicle by it); angle_error_deg; position_error_m;
+# latency_s (the least latency: the sensor clock's map onto the telemetry's); time_error_s (the clock's
+# tolerance, counted in U dt); telemetry_clock: true when the source stamps the autopilot's boot clock.
+#   world:
+#     sensing: mavlink
+#     range_m: 60
+#     rate_hz: 10
+#     max_latency_s: 0.1
+#     allow_short_range: false
+#     sources:
+#       lidar: {component: 158, beam: sector, yaw_offset_deg: 0, range_error_m: 0.05, latency_s: 0.05,
+#               time_error_s: 0.0}
+#       proximity: {component: 1, beam: ray, telemetry_clock: true}
 
 # U, omega_max, T_d and epsilon: from_scenario, or given here, for example
 #   vehicle: {speed_m_s: 10.0, max_turn_rate_rad_s: from_autopilot, delay_s: 0.1, tolerance_m: auto}
