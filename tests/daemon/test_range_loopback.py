@@ -149,3 +149,13 @@ def test_a_short_range_flies_with_a_warning_when_allowed(caplog: pytest.LogCaptu
     cfg = parse_config(mavlink_doc(range_m=20.0, allow_short_range=True), "avoidd.yaml")
     assert cfg.world.ranges is not None and cfg.world.ranges.range_m == 20.0
     assert "flying without the guarantee" in caplog.text
+
+
+def test_no_scan_is_an_error_never_a_fall_back(tmp_path: Path) -> None:
+    """world: {sensing: mavlink} and a vehicle that publishes no range message: the daemon stops, saying why."""
+    path = scenario_file(tmp_path)
+    config = {**base_config(), **lidar_world(load_scenario(path))}
+    with pytest.raises(BaseExceptionGroup) as e:
+        asyncio.run(fly(path, config, speedup=8.0, max_s=20.0))  # no lidar on the emulator
+    (err,) = e.value.exceptions
+    assert "no range scan was applied within 10 s" in str(err) and "from system 1" in str(err)
