@@ -51,29 +51,46 @@ def scenario_file(tmp_path: Path) -> Path:
     return p
 
 
-@pytest.mark.parametrize("fmt", ["obstacle_distance", "distance_sensor"])
-def test_the_daemon_flies_a_partially_known_world_with_the_emulators_lidar(tmp_path: Path, fmt: str) -> None:
+def test_the_daemon_flies_a_partially_known_world_with_the_emulators_lidar(tmp_path: Path) -> None:
     path = scenario_file(tmp_path)
     sc = load_scenario(path)
     config = {**base_config(), **lidar_world(sc)}
     assert "scenario" not in config["world"]  # nothing known from the scenario file: the obstacles only in the emulator
-    if fmt == "distance_sensor":  # ArduPilot's proximity on the autopilot's clock: single rays (the safe default)
-        config["world"]["sources"] = {"proximity": {"component": 158, "telemetry_clock": True}}
-        config["world"]["allow_short_range"] = True  # (A2) fails for rays anyway: best effort, no guarantee
-    lidar = LidarPublisher(sc, lidar_of(sc, fmt), fmt)
+    lidar = LidarPublisher(sc, lidar_of(sc, "obstacle_distance"), "obstacle_distance")
     f = asyncio.run(fly(path, config, speedup=8.0, emulator={"lidar": lidar}))
     feed = f.svc.sensing.feed  # type: ignore[union-attr]
     counts = feed.summary()
     rows = f.emu.trajectory
     assert f.reached, f"did not arrive: {counts}"
     clearance = assert_no_collision(sc, SimpleNamespace(x=[r.x_m for r in rows], y=[r.y_m for r in rows]))
+    assert clearance > 0.5 * sc.limits.tolerance_m
     # Late: only scans taken before the daemon's first pose (the emulator's lidar runs from its own t = 0).
     assert counts["applied"] >= 0.8 * rows[-1].time_s * 10.0 and counts.get("late", 0) <= 3, counts
     assert set(counts["bad"]) <= {"no_pose"}, counts
     assert lidar.sent > 0 and feed.mapping.grid.known_count() > 0
-    if fmt == "obstacle_distance":  # the dense lidar saw the circle on the line: the supervisor had to act
-        assert any(m in (Mode.AVOID_LEFT, Mode.AVOID_RIGHT) for _, m in f.modes)
-        assert clearance > 0.5 * sc.limits.tolerance_m
+    # the dense lidar saw the circle on the line: the supervisor had to act on what it sensed
+    assert any(m in (Mode.AVOID_LEFT, Mode.AVOID_RIGHT) for _, m in f.modes)
+
+
+def test_the_daemon_ingests_ardupilot_style_proximity_over_loopback(tmp_path: Path) -> None:
+    """8 single rays (DISTANCE_SENSOR, one time_boot_ms a scan) as ray sources: ingested, each ray's return known.
+
+    No arrival or collision claim: single rays see nothing between them and assert no free area, so (A2) of
+    docs/range_sensing.md fails and the supervisor avoids only what the rays hit (best effort; measured there).
+    """
+    path = scenario_file(tmp_path)
+    sc = load_scenario(path)
+    config = {**base_config(), **lidar_world(sc)}
+    config["world"]["sources"] = {"proximity": {"component": 158, "telemetry_clock": True}}  # beam: ray (default)
+    config["world"]["allow_short_range"] = True
+    lidar = LidarPublisher(sc, lidar_of(sc, "distance_sensor"), "distance_sensor")
+    f = asyncio.run(fly(path, config, speedup=8.0, emulator={"lidar": lidar}, max_s=12.0))
+    feed = f.svc.sensing.feed  # type: ignore[union-attr]
+    counts = feed.summary()
+    assert counts["applied"] >= 0.8 * f.emu.now_s() * 10.0 and set(counts["bad"]) <= {"no_pose"}, counts
+    assert feed.mapping.sources["1:158 distance_sensor"].beam.value == "ray"
+    g = feed.mapping.grid
+    assert g is not None and g.known_count() > 0  # the nose ray met the circle ahead within 12 s
 
 
 def test_a_wall_to_the_right_of_the_nose_lands_to_the_right() -> None:
