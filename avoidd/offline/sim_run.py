@@ -147,16 +147,17 @@ def _sim_config(sc: Scenario, scenario_path: str, origin: tuple[float, float, fl
     return parse_config(doc, f"--sim {scenario_path}")
 
 
-def lidar_world(sc: Scenario) -> dict[str, object]:
+def lidar_world(sc: Scenario, tick_s: float = 0.02) -> dict[str, object]:
     """The daemon's side of a `sensing: {model: ranges}` scenario: world: {sensing: mavlink} fed by sim-bridge
     --lidar (component 158, OBSTACLE_DISTANCE stamped on the vehicle's boot clock), the vehicle and the target
-    given, so that nothing of the scenario's obstacles is known to the daemon."""
+    given, so that nothing of the scenario's obstacles is known to the daemon. L of (R1) is the lidar's latency,
+    the mapping task's period (one tick) and 10 ms for the update itself (docs/range_sensing.md, section 9)."""
     s, lim = sc.sensing, sc.limits
     assert s is not None
     lidar = {"component": 158, "beam": "sector", "range_error_m": s.noise_m + 0.005, "latency_s": s.latency_s}
     return {
         "world": {
-            "sensing": "mavlink", "range_m": s.range_m, "rate_hz": s.rate_hz, "max_latency_s": s.latency_s + 0.02,
+            "sensing": "mavlink", "range_m": s.range_m, "rate_hz": s.rate_hz, "max_latency_s": s.latency_s + tick_s + 0.01,
             "allow_short_range": s.allow_short_range, "sources": {"lidar": {**lidar, "telemetry_clock": True}},
         },
         "vehicle": {"speed_m_s": lim.speed_m_s, "max_turn_rate_rad_s": lim.max_turn_rate_rad_s, "delay_s": lim.delay_s,

@@ -54,7 +54,7 @@ def scenario_file(tmp_path: Path) -> Path:
 def test_the_daemon_flies_a_partially_known_world_with_the_emulators_lidar(tmp_path: Path) -> None:
     path = scenario_file(tmp_path)
     sc = load_scenario(path)
-    config = {**base_config(), **lidar_world(sc)}
+    config = {**base_config(), **lidar_world(sc, tick_s=0.05)}
     assert "scenario" not in config["world"]  # nothing known from the scenario file: the obstacles only in the emulator
     lidar = LidarPublisher(sc, lidar_of(sc, "obstacle_distance"), "obstacle_distance")
     f = asyncio.run(fly(path, config, speedup=8.0, emulator={"lidar": lidar}))
@@ -80,7 +80,7 @@ def test_the_daemon_ingests_ardupilot_style_proximity_over_loopback(tmp_path: Pa
     """
     path = scenario_file(tmp_path)
     sc = load_scenario(path)
-    config = {**base_config(), **lidar_world(sc)}
+    config = {**base_config(), **lidar_world(sc, tick_s=0.05)}
     config["world"]["sources"] = {"proximity": {"component": 158, "telemetry_clock": True}}  # beam: ray (default)
     config["world"]["allow_short_range"] = True
     lidar = LidarPublisher(sc, lidar_of(sc, "distance_sensor"), "distance_sensor")
@@ -171,7 +171,7 @@ def test_a_short_range_flies_with_a_warning_when_allowed(caplog: pytest.LogCaptu
 def test_no_scan_is_an_error_never_a_fall_back(tmp_path: Path) -> None:
     """world: {sensing: mavlink} and a vehicle that publishes no range message: the daemon stops, saying why."""
     path = scenario_file(tmp_path)
-    config = {**base_config(), **lidar_world(load_scenario(path))}
+    config = {**base_config(), **lidar_world(load_scenario(path), tick_s=0.05)}
     with pytest.raises(BaseExceptionGroup) as e:
         asyncio.run(fly(path, config, speedup=8.0, max_s=20.0))  # no lidar on the emulator
     (err,) = e.value.exceptions
