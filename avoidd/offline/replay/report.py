@@ -66,7 +66,8 @@ def write_outputs(res: ReplayResult, out: Path, plot: bool = True) -> None:
 
 
 def plot_replay(res: ReplayResult, path: Path) -> None:
-    """The flight in blue, the ticks where the supervisor would have intervened in red, the obstacles grey."""
+    """The flight in blue, the ticks where the supervisor would have intervened in red, the obstacles grey; with range
+    scans the cells seen free and the known cells (avoidd.offline.plot_ranges)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -82,6 +83,10 @@ def plot_replay(res: ReplayResult, path: Path) -> None:
     fig, ax = plt.subplots(figsize=(7.0, 7.0), dpi=110)
     for o in res.obstacles:
         _draw_obstacle(ax, o, view)
+    if res.ranges is not None and res.ranges.feed is not None:  # the scans' free space and knowledge
+        from avoidd.offline.plot_ranges import draw_range_knowledge
+
+        draw_range_knowledge(ax, res.ranges.feed)
     ax.plot(xs, ys, color="blue", linewidth=1.0, zorder=3, label="recorded flight")
     avoid = [(p[1], p[2]) for p in res.track if Mode(p[3]).avoiding]
     if avoid:
