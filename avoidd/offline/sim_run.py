@@ -157,8 +157,8 @@ def lidar_world(sc: Scenario, tick_s: float = 0.02) -> dict[str, object]:
     lidar = {"component": 158, "beam": "sector", "range_error_m": s.noise_m + 0.005, "latency_s": s.latency_s}
     return {
         "world": {
-            "sensing": "mavlink", "range_m": s.range_m, "rate_hz": s.rate_hz, "max_latency_s": s.latency_s + tick_s + 0.01,
-            "allow_short_range": s.allow_short_range, "sources": {"lidar": {**lidar, "telemetry_clock": True}},
+            "sensing": "mavlink", "range_m": s.range_m, "rate_hz": s.rate_hz,
+            "max_latency_s": s.latency_s + tick_s + 0.01, "allow_short_range": s.allow_short_range, "sources": {"lidar": {**lidar, "telemetry_clock": True}},
         },
         "vehicle": {"speed_m_s": lim.speed_m_s, "max_turn_rate_rad_s": lim.max_turn_rate_rad_s, "delay_s": lim.delay_s,
                     "tolerance_m": lim.tolerance_m},
