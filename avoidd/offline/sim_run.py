@@ -158,7 +158,8 @@ def lidar_world(sc: Scenario, tick_s: float = 0.02) -> dict[str, object]:
     return {
         "world": {
             "sensing": "mavlink", "range_m": s.range_m, "rate_hz": s.rate_hz,
-            "max_latency_s": s.latency_s + tick_s + 0.01, "allow_short_range": s.allow_short_range, "sources": {"lidar": {**lidar, "telemetry_clock": True}},
+            "max_latency_s": s.latency_s + tick_s + 0.01, "allow_short_range": s.allow_short_range,
+            "sources": {"lidar": {**lidar, "telemetry_clock": True}},
         },
         "vehicle": {"speed_m_s": lim.speed_m_s, "max_turn_rate_rad_s": lim.max_turn_rate_rad_s, "delay_s": lim.delay_s,
                     "tolerance_m": lim.tolerance_m},
