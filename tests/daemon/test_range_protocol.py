@@ -132,3 +132,36 @@ def test_a_scan_is_applied_on_the_boot_clock_and_counted() -> None:
     f.on_event(Position(0.0, 2.0, 0.0, 10.0, 1200, "local"), 5.2)
     world = f.drain()
     assert f.applied == 1 and world is not None and f.summary()["poses"] == 3
+
+
+def od3d_frame(x: float, y: float, *, t_ms: int = 3000, frame: int = BODY, z: float = 0.0) -> bytes:
+    mav = mavlink.MAVLink(None, srcSystem=1, srcComponent=197)
+    return mav.obstacle_distance_3d_encode(t_ms, 0, frame, 65535, x, y, z, 0.2, 30.0).pack(mav)
+
+
+def test_obstacle_points_of_one_time_are_one_points_scan_that_asserts_no_free_space() -> None:
+    evs = received(od3d_frame(10.0, 0.0), od3d_frame(10.0, 0.05), od3d_frame(0.0, 5.0), od3d_frame(1.0, 1.0, t_ms=3100))
+    (ev,) = evs  # the group of 3000 ms, handed over when 3100 ms began
+    assert isinstance(ev, ScanReceived) and ev.message == "OBSTACLE_DISTANCE_3D"
+    s = ev.scan
+    # two points within one 1-degree bin: its least distance; (0, 5) in FRD is 5 m to the right: -90 deg
+    assert len(s.distances_m) == 2 and min(s.distances_m) == pytest.approx(5.0)
+    assert sorted(round(math.degrees(a)) % 360 for a in s.angles_rad) == [0, 270]
+    f = feed()
+    f.on_event(Attitude(0.0, 0.0, 0.0, 0.0, 3000), 0.0)
+    f.on_event(Position(0.0, 0.0, 0.0, 0.0, 3000, "local"), 0.0)
+    f.on_event(Position(0.0, 0.0, 0.0, 0.0, 3200, "local"), 0.2)
+    f.on_event(ev, 0.1)
+    f.drain()
+    m = f.mapping
+    assert f.applied == 1 and m is not None and m.sources[s.source].beam.value == "points"
+    assert m.grid is not None and m.grid.known_count() > 0 and not m.grid.seen_free.any()  # points: no free space
+
+
+@pytest.mark.parametrize(
+    ("frame", "kind"),
+    [(od3d_frame(1.0, 0.0, frame=NED), "frame"), (od3d_frame(float("nan"), 0.0), "nan")],
+)
+def test_bad_obstacle_points_are_bad_scans(frame: bytes, kind: str) -> None:
+    (ev,) = received(frame)
+    assert isinstance(ev, BadScan) and ev.kind == kind

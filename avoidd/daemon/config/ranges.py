@@ -12,7 +12,7 @@
 
 Per source: `beam` sector | ray | points (default: sector for OBSTACLE_DISTANCE, a dense lidar's minimum
 over the sector; ray with no width for DISTANCE_SENSOR, ArduPilot's proximity; points for
-OBSTACLE_DISTANCE_3D), `beam_half_width_deg` (ray), `yaw_offset_deg` (mounting, clockwise from the nose
+OBSTACLE_DISTANCE_3D, always), `beam_half_width_deg` (ray), `yaw_offset_deg` (mounting, clockwise from the nose
 as MAVLink measures yaw), `offset_m` [forward, right], `range_error_m`, `angle_error_deg`,
 `position_error_m`, `latency_s` (the least latency: the clock map's offset), `time_error_s` (the clock's
 tolerance), `telemetry_clock` (the source stamps the vehicle's boot clock: no map). The (R1) range check
@@ -77,7 +77,7 @@ class RangeSensingConfig:
         beam = DEFAULT_BEAM.get(message, Beam.RAY)
         if src is None:
             return SourceModel(beam=beam)
-        if src.beam_given:
+        if src.beam_given and beam is not Beam.POINTS:  # obstacle points never assert free space, whatever the beam
             return src.model
         return SourceModel(**{**src.model.__dict__, "beam": beam})
 

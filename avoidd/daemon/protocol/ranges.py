@@ -15,6 +15,12 @@ orientations are in or the next time_boot_ms begins). Other orientations (up, do
 the downward rangefinder) are not horizontal ranges: ignored and counted. A reading at or above its
 max_distance is nothing within range.
 
+OBSTACLE_DISTANCE_3D (11037, MAV_FRAME_BODY_FRD only: x forward, y right): obstacle points, asserting no free
+space (`Beam.POINTS`). The points of one component and one time_boot_ms are one scan (`PointGroups`,
+handed over when the next time_boot_ms begins), binned into POINT_BIN_DEG sectors around the nose, each
+reading the least horizontal distance of its points (the point is then in its sector's shadow). Every
+point is an obstacle whatever its height: a depth camera's ground points are its driver's to filter.
+
 A message that cannot be a scan becomes a `BadScan` (its kind and the one-line reason): counted by the
 daemon and logged once per kind; nothing is ever asserted from it.
 
@@ -41,6 +47,7 @@ NORTH_FRAMES = {mavlink.MAV_FRAME_LOCAL_NED, mavlink.MAV_FRAME_GLOBAL}
 SECTOR_ORIENTATIONS = 8  # MAV_SENSOR_ROTATION_NONE (0) .. YAW_315 (7)
 SECTOR_DEG = 45.0
 RANGE_MESSAGES = ("OBSTACLE_DISTANCE", "DISTANCE_SENSOR", "OBSTACLE_DISTANCE_3D")
+POINT_BIN_DEG = 1.0  # OBSTACLE_DISTANCE_3D's points binned by direction
 
 
 @dataclass(frozen=True, slots=True)
@@ -173,11 +180,58 @@ class DistanceSensorGroups:
 
 
 @dataclass
+class PointGroups:
+    """OBSTACLE_DISTANCE_3D's points of one time_boot_ms, binned by direction into one points scan."""
+
+    groups: dict[str, tuple[int, dict[int, float], float, float]] = field(default_factory=dict)
+
+    def add(self, m: mavlink.MAVLink_message, source: str) -> list[ScanReceived | BadScan]:
+        t = "OBSTACLE_DISTANCE_3D"
+        if m.frame not in BODY_FRAMES:
+            return [BadScan(t, "frame", f"frame: {m.frame} is not MAV_FRAME_BODY_FRD (12)", source)]
+        x, y, lo, hi = float(m.x), float(m.y), float(m.min_distance), float(m.max_distance)
+        if not all(math.isfinite(v) for v in (x, y, lo, hi, float(m.z))):
+            return [BadScan(t, "nan", "x, y, z, min_distance or max_distance: NaN or infinite", source)]
+        if not 0.0 <= lo < hi:
+            return [BadScan(t, "range", f"min_distance {lo:g} / max_distance {hi:g} m", source)]
+        out: list[ScanReceived | BadScan] = []
+        ms = int(m.time_boot_ms)
+        old = self.groups.get(source)
+        if old is not None and old[0] != ms:
+            out.append(self._scan(source, *old))
+            old = None
+        bins, glo, ghi = (old[1], max(old[2], lo), min(old[3], hi)) if old is not None else ({}, lo, hi)
+        angle = math.atan2(-y, x)  # FRD's y is to the right: the core's counter-clockwise angle is atan2(-y, x)
+        k = int(math.floor(math.degrees(angle) / POINT_BIN_DEG + 0.5)) % int(round(360.0 / POINT_BIN_DEG))
+        d = math.hypot(x, y)
+        bins[k] = min(bins.get(k, math.inf), d)
+        self.groups[source] = (ms, bins, glo, ghi)
+        return out
+
+    @staticmethod
+    def _scan(source: str, t_ms: int, bins: dict[int, float], lo: float, hi: float) -> ScanReceived | BadScan:
+        if hi <= lo:
+            return BadScan(
+                "OBSTACLE_DISTANCE_3D", "range", f"the points' ranges do not overlap ({lo:g} / {hi:g})", source
+            )
+        keys = sorted(bins)
+        angles = tuple(math.radians(k * POINT_BIN_DEG) for k in keys)
+        widths = (math.radians(POINT_BIN_DEG),) * len(keys)
+        dist = tuple(bins[k] for k in keys)
+        try:
+            scan = RangeScan(source, t_ms * 1e-3, ScanFrame.BODY, angles, widths, dist, lo, hi)
+        except ScanError as e:
+            return BadScan("OBSTACLE_DISTANCE_3D", _kind(e), e.message, source)
+        return ScanReceived(scan, "OBSTACLE_DISTANCE_3D")
+
+
+@dataclass
 class RangeDecoder:
     """The range messages of the configured vehicle's system (any component) made scans; others dropped as BadScan."""
 
     vehicle_sysid: int
     distance_sensors: DistanceSensorGroups = field(default_factory=DistanceSensorGroups)
+    points: PointGroups = field(default_factory=PointGroups)
     ignored: int = 0  # DISTANCE_SENSOR readings that are not horizontal (up, down)
 
     def decode(self, t: str, m: mavlink.MAVLink_message) -> list[ScanReceived | BadScan]:
@@ -195,4 +249,4 @@ class RangeDecoder:
                 self.ignored += 1
                 return []
             return self.distance_sensors.add(m, src)
-        return [BadScan(t, "unsupported", "obstacle points (OBSTACLE_DISTANCE_3D) are not ingested yet", src)]
+        return self.points.add(m, src)
