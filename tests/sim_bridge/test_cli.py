@@ -40,6 +40,8 @@ def scenario_file(tmp_path: Path) -> Path:
         (["{s}", "--realism", "ardupilot", "--autopilot", "ardupilot", "--type", "rover"], "--realism"),
         (["{s}", "--realism", "ardupilot", "--autopilot", "ardupilot", "--tilt-coupling"], "--realism"),
         (["{s}", "--altitude", "-3"], "--altitude"),
+        (["{s}", "--lidar"], "--lidar: "),  # #13: a lidar needs the scenario's sensing block
+        (["{s}", "--lidar", "--lidar-format", "radar"], "--lidar-format"),
         (["/dev/zero"], "/dev/zero: is a character device"),  # #16: read until memory ran out
         (["--replay", "/dev/zero"], "--replay /dev/zero: is a character device"),
         (["{s}", "--connect", "udpout:127.0.0.1:\u00b2"], "port '\u00b2'"),  # #16: a ValueError traceback
