@@ -7,6 +7,8 @@ import logging
 import math
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from avoidd.daemon.config.ranges import RangeSensingConfig
@@ -165,3 +167,29 @@ def test_obstacle_points_of_one_time_are_one_points_scan_that_asserts_no_free_sp
 def test_bad_obstacle_points_are_bad_scans(frame: bytes, kind: str) -> None:
     (ev,) = received(frame)
     assert isinstance(ev, BadScan) and ev.kind == kind
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    distances=st.lists(st.integers(0, U16), min_size=72, max_size=72),
+    increment=st.integers(0, 255),
+    increment_f=st.floats(allow_nan=True, allow_infinity=True, width=32),
+    offset=st.floats(allow_nan=True, allow_infinity=True, width=32),
+    frame=st.integers(0, 25),
+    lo=st.integers(0, U16),
+    hi=st.integers(0, U16),
+)
+def test_any_obstacle_distance_is_a_scan_or_a_bad_scan_never_a_crash(  # type: ignore[no-untyped-def]
+    distances, increment, increment_f, offset, frame, lo, hi
+) -> None:
+    conn = Connection(autopilot_sysid=1, autopilot_compid=1)
+    mav = mavlink.MAVLink(None, srcSystem=1, srcComponent=158)
+    msg = mav.obstacle_distance_encode(0, 0, distances, increment, lo, hi, increment_f, offset, frame)
+    evs = conn.receive_data(msg.pack(mav))
+    assert len(evs) == 1 and isinstance(evs[0], (ScanReceived, BadScan))
+    if isinstance(evs[0], ScanReceived):  # what is asserted is what the message said, nothing more
+        s = evs[0].scan
+        n = len(s.distances_m)
+        assert s.distances_m == tuple(
+            None if d == U16 else math.inf if d == hi + 1 else d / 100.0 for d in distances[:n]
+        )

@@ -111,13 +111,13 @@ def obstacle_distance_scan(m: mavlink.MAVLink_message, source: str) -> RangeScan
         raise ScanError(where, f"range: min_distance {lo_cm} / max_distance {hi_cm} cm")
     dist: list[float | None] = []
     for d in raw[:n]:
-        dist.append(None if d == UINT16_MAX else math.inf if d == hi_cm + 1 else d * 0.01)
+        dist.append(None if d == UINT16_MAX else math.inf if d == hi_cm + 1 else d / 100.0)
     if all(d is None for d in dist):
         raise ScanError(where, "distances: every sector is UINT16_MAX (empty: no information at all)")
     angles = tuple(zero_rad - math.radians(off + j * inc_deg) for j in range(n))
     return RangeScan(
-        source, m.time_usec * 1e-6, frame, angles, (math.radians(abs(inc_deg)),) * n, tuple(dist), lo_cm * 0.01,
-        hi_cm * 0.01,
+        source, m.time_usec * 1e-6, frame, angles, (math.radians(abs(inc_deg)),) * n, tuple(dist), lo_cm / 100.0,
+        hi_cm / 100.0,
     )  # fmt: skip
 
 
@@ -145,14 +145,14 @@ class DistanceSensorGroups:
         if not 0 <= lo < hi < UINT16_MAX:
             out.append(BadScan("DISTANCE_SENSOR", "range", f"min_distance {lo} / max_distance {hi} cm", source))
             return out
-        reading = None if d == UINT16_MAX else (math.inf if d >= hi else d * 0.01)
+        reading = None if d == UINT16_MAX else (math.inf if d >= hi else d / 100.0)
         t = int(m.time_boot_ms)
         old = self.groups.get(source)
         if old is not None and (old[0] != t or o in old[1]):
             out.append(self._scan(source, *old))
             old = None
         readings = old[1] if old is not None else {}
-        readings[o] = _Reading(o, reading, lo * 0.01, hi * 0.01)
+        readings[o] = _Reading(o, reading, lo / 100.0, hi / 100.0)
         self.groups[source] = (t, readings)
         if len(readings) == SECTOR_ORIENTATIONS:
             del self.groups[source]
