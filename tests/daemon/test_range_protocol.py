@@ -6,6 +6,7 @@ from __future__ import annotations
 import logging
 import math
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -193,3 +194,27 @@ def test_any_obstacle_distance_is_a_scan_or_a_bad_scan_never_a_crash(  # type: i
         assert s.distances_m == tuple(
             None if d == U16 else math.inf if d == hi + 1 else d / 100.0 for d in distances[:n]
         )
+
+
+def test_a_lidar_mounted_to_the_right_sees_to_the_right() -> None:
+    """yaw_offset_deg is clockwise (MAVLink's sense): a return ahead of a sensor turned 90 deg lands to the right."""
+    from pathlib import Path
+
+    from avoidd.daemon.config import Reader
+    from avoidd.daemon.config.ranges import ranges_section
+
+    doc = {"sensing": "mavlink", "range_m": 40, "sources": {"side": {"component": 158, "beam": "sector",
+           "yaw_offset_deg": 90}}}  # fmt: skip
+    f = RangeFeed(ranges_section(Reader("a.yaml", Path(".")), doc), position_source="local")
+    f.start(VehicleLimits(10.0, 0.5, 0.05, 0.02, 1.5))
+    for t_ms in (1000, 1100, 1200):  # heading north (MAVLink yaw 0 = the core's pi / 2)
+        f.on_event(Attitude(math.pi / 2, 0.0, 0.0, 0.0, t_ms), t_ms / 1000)
+        f.on_event(Position(0.0, 0.0, 0.0, 0.0, t_ms, "local"), t_ms / 1000)
+    (ev,) = received(od_frame([1000] + [U16] * 71, t_us=1_100_000))  # one sector, the sensor's own forward
+    f.on_event(ev, 1.15)
+    f.drain()
+    g = f.mapping.grid  # type: ignore[union-attr]
+    rows, cols = np.nonzero(g.known)
+    xs, ys = (g.i0 + cols + 0.5) * g.cell_m, (g.j0 + rows + 0.5) * g.cell_m
+    assert f.applied == 1 and len(xs) > 0
+    assert xs.min() > 9.0 and abs(float(np.mean(ys))) < 2.0  # east of a vehicle heading north: to its right
