@@ -176,3 +176,15 @@ def test_no_scan_is_an_error_never_a_fall_back(tmp_path: Path) -> None:
         asyncio.run(fly(path, config, speedup=8.0, max_s=20.0))  # no lidar on the emulator
     (err,) = e.value.exceptions
     assert "no range scan was applied within 10 s" in str(err) and "from system 1" in str(err)
+
+
+def test_check_config_names_the_range_sensors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import yaml
+
+    from avoidd.cli import main
+
+    p = tmp_path / "avoidd.yaml"
+    p.write_text(yaml.safe_dump(mavlink_doc(sources={"lidar": {"component": 158, "beam": "sector"}})))
+    p.chmod(0o600)
+    assert main(["check-config", str(p)]) == 0
+    assert "world: range sensors over MAVLink (range 60 m, 1 source(s))" in capsys.readouterr().out
