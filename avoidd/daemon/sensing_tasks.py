@@ -17,8 +17,12 @@ from __future__ import annotations
 
 import asyncio
 import logging
+from collections.abc import Callable
+
+from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from avoidd.clock import Clock
+from avoidd.daemon.announce import Say
 from avoidd.daemon.config import Config
 from avoidd.daemon.config.ranges import check_ranges, least_range_m
 from avoidd.daemon.control import Telemetry
@@ -33,6 +37,9 @@ from avoidd.world import KnownWorld
 log = logging.getLogger("avoidd.service")
 
 FIRST_SCAN_TIMEOUT_S = 10.0  # service seconds from the limits being known to the first scan applied
+STALE_PERIODS, STALE_MIN_S = 5, 1.0  # scans stopped: none applied for this many periods, and at least this long
+INFO, WARNING = mavlink.MAV_SEVERITY_INFO, mavlink.MAV_SEVERITY_WARNING
+SayTo = Callable[[Say], None]
 
 
 async def _first_position(telemetry: Telemetry, clock: Clock) -> Position:
@@ -86,8 +93,12 @@ class ObjectSensing:
 class RangeSensing:
     """The vehicle's range scans (OBSTACLE_DISTANCE, DISTANCE_SENSOR) into the knowledge, off the tick."""
 
-    def __init__(self, feed: RangeFeed, slots: Slots, clock: Clock, period_s: float, sysid: int) -> None:
+    def __init__(
+        self, feed: RangeFeed, slots: Slots, clock: Clock, period_s: float, sysid: int, say: SayTo | None = None
+    ) -> None:
         self.feed, self.slots, self.clock, self.period_s, self.sysid = feed, slots, clock, period_s, sysid
+        self.say = say
+        self.stale = False  # no scan applied for STALE_PERIODS scan periods (at least STALE_MIN_S)
         self._started = asyncio.Event()
 
     def on_event(self, ev: object, now_s: float) -> None:
@@ -125,21 +136,44 @@ class RangeSensing:
         return m.grid.known_count() if m is not None and m.grid is not None else 0
 
     async def run(self, telemetry: Telemetry) -> None:
-        """Drain the queued poses and scans every period (a worker thread); the new world into the slot."""
+        """Drain the queued poses and scans every period (a worker thread); the new world into the slot.
+
+        Scans that stop (none applied for STALE_PERIODS scan periods, at least STALE_MIN_S) are said, in the
+        log and to the ground station, and again when they resume: the knowledge is then frozen, and (A3)
+        of docs/range_sensing.md, section 5, no longer holds.
+        """
         await self._started.wait()
+        stale_s = max(STALE_MIN_S, STALE_PERIODS * self.feed.cfg.period_s)
+        applied, since = self.feed.applied, self.clock.now_s()
         while True:
             if self.feed.queue:
                 new = await asyncio.to_thread(self.feed.drain, self.clock.now_s())
                 if new is not None:
                     self.slots.world = new
+            now = self.clock.now_s()
+            if self.feed.applied > applied:
+                applied, since = self.feed.applied, now
+                if self.stale:
+                    self.stale = False
+                    self._tell(INFO, "range scans resumed")
+            elif now - since > stale_s and not self.stale:
+                self.stale = True
+                self._tell(WARNING, f"range scans stopped: none applied for {now - since:.1f} s; knowledge frozen")
             await self.clock.sleep(self.period_s)
 
+    def _tell(self, severity: int, text: str) -> None:
+        (log.warning if severity == WARNING else log.info)("%s (%s)", text, self.feed.summary())
+        if self.say is not None:
+            self.say(Say(severity, "ranges", text))
 
-def sensing_for(cfg: Config, world: KnownWorld, slots: Slots, clock: Clock) -> ObjectSensing | RangeSensing | None:
+
+def sensing_for(
+    cfg: Config, world: KnownWorld, slots: Slots, clock: Clock, say: SayTo | None = None
+) -> ObjectSensing | RangeSensing | None:
     """The configuration's source of knowledge: the vehicle's range sensors, the object-level stand-in, or none."""
     if cfg.world.ranges is not None:
         feed = RangeFeed(cfg.world.ranges, cfg.position_source)
-        return RangeSensing(feed, slots, clock, cfg.tick_s, cfg.autopilot.sysid)
+        return RangeSensing(feed, slots, clock, cfg.tick_s, cfg.autopilot.sysid, say)
     sensing = cfg.scenario.sensing if cfg.scenario is not None else None
     if sensing is None:
         return None

@@ -124,7 +124,7 @@ class Service:
         )
         self.recorder: Recorder | None = None
         # A shadow-mapped world (chapter 6): the supervisor flies what `sensing` knows, updated off the tick.
-        self.sensing = sensing_for(cfg, self.world, self.slots, self.clock)
+        self.sensing = sensing_for(cfg, self.world, self.slots, self.clock, say=self._say)
         # setpoint.backend mavsdk: the setpoints go through MAVSDK on a second link (avoidd.daemon.mavsdk_backend).
         mavsdk = cfg.setpoint.backend == "mavsdk"
         self.backend = MavsdkSetpoints(cfg.setpoint.mavsdk_address, on_sent=self._sent) if mavsdk else None

@@ -13,6 +13,7 @@ import asyncio
 import math
 from pathlib import Path
 from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 import pytest
@@ -188,3 +189,26 @@ def test_check_config_names_the_range_sensors(tmp_path: Path, capsys: pytest.Cap
     p.chmod(0o600)
     assert main(["check-config", str(p)]) == 0
     assert "world: range sensors over MAVLink (range 60 m, 1 source(s))" in capsys.readouterr().out
+
+
+def test_scans_that_stop_are_said_to_the_log_and_the_ground_station(
+    tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    path = scenario_file(tmp_path)
+    sc = load_scenario(path)
+    config = {**base_config(), **lidar_world(sc, tick_s=0.05)}
+    said: list[str] = []
+
+    async def unplug(flight: Any) -> None:
+        while flight.emu.now_s() < 4.0:
+            await asyncio.sleep(0.01)
+        flight.emu.lidar = None  # the lidar's cable out, mid-flight
+        flight.svc.sensing.say = lambda s: said.append(s.text)
+        while not flight.svc.sensing.stale:
+            await asyncio.sleep(0.01)
+
+    lidar = LidarPublisher(sc, lidar_of(sc, "obstacle_distance"), "obstacle_distance")
+    f = asyncio.run(fly(path, config, speedup=8.0, emulator={"lidar": lidar}, max_s=8.0, during=unplug))
+    assert f.svc.sensing.stale  # type: ignore[union-attr]
+    assert said and said[0].startswith("range scans stopped: none applied for 1.")
+    assert "range scans stopped" in caplog.text and "knowledge frozen" in caplog.text
