@@ -34,7 +34,7 @@ import math
 import signal
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from avoidd.clock import ScaledClock
@@ -118,6 +118,7 @@ class SimOutcome:
 # sim-bridge's default origin (PX4 SITL's home, Zurich), given to both sides explicitly.
 SIM_ORIGIN = (47.397742, 8.545594, 488.0)
 TERMINATE_GRACE_S = 10.0  # wall seconds the emulator gets to write its trajectory after SIGTERM
+MAVLINK_MAX_RANGE_M = 655.33  # OBSTACLE_DISTANCE's max_distance + 1 ("nothing within range") below UINT16_MAX cm
 STARTUP_SLACK_S = 10.0  # scenario seconds past max_time_s before giving up on an emulator that never spoke
 
 
@@ -141,6 +142,8 @@ def _sim_config(  # type: ignore[no-untyped-def]
     if vtype == "plane" and realism == "ideal":
         # the ideal plane turns at g tan(roll) / U (a coordinated unicycle), not at ArduPlane's 0.70 of it
         doc["setpoint"] = {"turn_efficiency": 1.0}
+    if sc.sensing is not None and sc.sensing.model == "ranges":  # the emulator's lidar; nothing known from the file
+        doc.update(lidar_world(sc))
     if sc.wind is not None:  # the emulator's estimate, read as from an autopilot; the scenario's wind the fallback
         w = sc.wind
         doc["wind"] = {
@@ -151,9 +154,35 @@ def _sim_config(  # type: ignore[no-untyped-def]
     return parse_config(doc, f"--sim {scenario_path}")
 
 
+def lidar_world(sc: Scenario, tick_s: float = 0.02) -> dict[str, object]:
+    """The daemon's side of a `sensing: {model: ranges}` scenario: world: {sensing: mavlink} fed by sim-bridge
+    --lidar (component 158, OBSTACLE_DISTANCE stamped on the vehicle's boot clock), the vehicle and the target
+    given, so that nothing of the scenario's obstacles is known to the daemon. L of (R1) is the lidar's latency,
+    the mapping task's period (one tick) and 10 ms for the update itself (docs/range_sensing.md, section 9)."""
+    s, lim = sc.sensing, sc.limits
+    assert s is not None
+    if s.range_m > MAVLINK_MAX_RANGE_M:
+        raise InputError(
+            f"{sc.source}: sensing.range_m",
+            f"{s.range_m:g} m is beyond what OBSTACLE_DISTANCE carries (centimetres in 16 bits: at most "
+            f"{MAVLINK_MAX_RANGE_M:g} m); `avoidd simulate` flies it headless",
+        )
+    lidar = {"component": 158, "beam": "sector", "range_error_m": s.noise_m + 0.005, "latency_s": s.latency_s}
+    return {
+        "world": {
+            "sensing": "mavlink", "range_m": s.range_m, "rate_hz": s.rate_hz,
+            "max_latency_s": s.latency_s + tick_s + 0.01, "allow_short_range": s.allow_short_range,
+            "sources": {"lidar": {**lidar, "telemetry_clock": True}},
+        },
+        "vehicle": {"speed_m_s": lim.speed_m_s, "max_turn_rate_rad_s": lim.max_turn_rate_rad_s, "delay_s": lim.delay_s,
+                    "tolerance_m": lim.tolerance_m},
+        "target": list(sc.target),
+    }  # fmt: skip
+
+
 def emulator_command(
     scenario_path: str, port: int, *, speedup: float, autopilot: str, vehicle_type: str, trajectory: Path,
-    realism: str = "ideal",
+    realism: str = "ideal", lidar: bool = False,
 ) -> list[str]:  # fmt: skip
     """The emulator's command line: the one a second terminal would run, on loopback."""
     # A copter or rover waits at the start in HOLD until the daemon takes it into GUIDED, so that the
@@ -164,7 +193,7 @@ def emulator_command(
         "--autopilot", autopilot, "--type", vehicle_type, "--mode", start_mode,
         "--origin", ",".join(repr(v) for v in SIM_ORIGIN),
         "--connect", f"udpout:127.0.0.1:{port}", "--speedup", repr(speedup),
-        "--trajectory-out", str(trajectory), "--realism", realism,
+        "--trajectory-out", str(trajectory), "--realism", realism, *(["--lidar"] if lidar else []),
     ]  # fmt: skip
 
 
@@ -181,14 +210,6 @@ async def fly(
     """Fly the scenario over MAVLink against the emulator (a child process); write the outputs; return the result."""
     clock = ScaledClock(speedup)  # InputError for a speedup that is not a positive number
     sc = load_scenario(scenario_path)
-    if sc.sensing is not None and sc.sensing.model == "ranges":
-        # The daemon does not ingest range scans yet (issue #13's MAVLink part): it would fly the object-level
-        # sensor instead, which is not what the file says. Refuse rather than mislead.
-        raise InputError(
-            f"{scenario_path}: sensing.model",
-            "ranges is flown headless only for now (avoidd simulate, avoidd campaign --kind ranges); "
-            "avoidd --sim needs the daemon's OBSTACLE_DISTANCE ingest",
-        )
     cfg = _sim_config(sc, scenario_path, SIM_ORIGIN, autopilot, vehicle_type, realism)
     prepare_output_dir(out_dir)
     tlog_path, log_path = out_dir / "session.tlog", out_dir / "session.log"
@@ -220,7 +241,7 @@ async def fly(
         wall0 = time.perf_counter()
         cmd = emulator_command(
             scenario_path, port, speedup=speedup, autopilot=autopilot, vehicle_type=vehicle_type, trajectory=traj_path,
-            realism=realism,
+            realism=realism, lidar=sc.sensing is not None and sc.sensing.model == "ranges",
         )  # fmt: skip
         proc = await asyncio.create_subprocess_exec(*cmd, stdin=asyncio.subprocess.DEVNULL, stderr=child_log)
         try:
@@ -235,6 +256,10 @@ async def fly(
     if not traj_path.exists():
         raise ServiceError(f"the emulator wrote no trajectory (exit code {proc.returncode}; see {log_path})")
     result = sim_result(sc, read_emulator_trajectory(traj_path), modes, wall)
+    feed = getattr(svc.sensing, "feed", None)
+    if feed is not None:  # the daemon's range knowledge: known_obstacles.geojson, as `avoidd simulate` writes it
+        result = replace(result, knowledge=feed)
+        log.info("range scans over MAVLink: %s", feed.summary())
     traj_path.unlink()
     write_outputs(result, out_dir, plot=plot, title=f"{sc.name} over MAVLink ({autopilot} {vehicle_type} x{speedup:g})")
     return SimOutcome(result, out_dir, tlog_path)

@@ -167,12 +167,29 @@ def test_the_refused_range_is_the_derivations_bound() -> None:
         parse_scenario(with_sensing(range_m=math.floor(need * 100) / 100), "r.yaml")
 
 
-def test_avoidd_sim_refuses_a_ranges_scenario_until_the_daemon_ingests_scans(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
-    """The daemon would fly the object-level sensor instead: refused with one line, exit 2, nothing flown."""
-    assert main(["--sim", str(EXAMPLES / "lidar_multiple.yaml"), "--out", str(tmp_path / "sim")]) == 2
-    err = capsys.readouterr().err
-    assert "sensing.model: ranges is flown headless only for now" in err and err.count("\n") == 1
-    assert not (tmp_path / "sim" / "session.tlog").exists()
+def test_avoidd_sim_flies_a_ranges_scenario_through_the_daemons_scans(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    """The emulator's lidar on, the daemon on world: {sensing: mavlink} (nothing known from the file): it arrives,
+    the swept trajectory misses the real obstacles, and known_obstacles.geojson holds the scans' knowledge."""
+    from tests.daemon.test_range_loopback import scenario_file
+    from tests.offline.test_sim_cli import read_trajectory
+
+    path = scenario_file(tmp_path)
+    out = tmp_path / "sim"
+    assert main(["--sim", str(path), "--out", str(out), "--speedup", "8", "--no-plot"]) == 0, capsys.readouterr().err
+    assert_no_collision(load_scenario(path), read_trajectory(out))
+    known = json.loads((out / "known_obstacles.geojson").read_text())
+    assert known["properties"]["scans"]["applied"] > 100 and not known["properties"]["bad"]
+    assert known["features"] and known["features"][0]["properties"]["kind"] == "known_cells"
+    # Replay of the session's tlog (the emulator's OBSTACLE_DISTANCE from component 158 in it): the knowledge
+    # rebuilt with the decisions, and known_obstacles.geojson written.
+    rep = tmp_path / "replay"
+    assert main(["replay", str(out / "session.tlog"), "--world", str(path), "--out", str(rep), "--no-plot"]) == 0
+    summary = json.loads((rep / "summary.json").read_text())
+    r = summary["ranges"]
+    assert r["applied"] >= known["properties"]["scans"]["applied"] - 2 and set(r["bad"]) <= {"no_pose"}
+    assert summary["interventions"] > 0  # the supervisor avoided what the replayed scans showed (nothing was known)
+    replayed = json.loads((rep / "known_obstacles.geojson").read_text())
+    assert replayed["features"][0]["properties"]["cells"] > 0.5 * known["features"][0]["properties"]["cells"]
 
 
 def test_a_ranges_campaign_reports_and_draws_its_worst_worlds(tmp_path: Path) -> None:
@@ -182,3 +199,11 @@ def test_a_ranges_campaign_reports_and_draws_its_worst_worlds(tmp_path: Path) ->
     assert s["collisions"] == 0 and s["degraded_ticks"] == 0 and s["by_kind"]["ranges"]["worlds"] == 1
     assert s["worst_plots"] and all((tmp_path / p).stat().st_size > 10_000 for p in s["worst_plots"])
     assert json.loads((tmp_path / "summary.json").read_text())["kind"] == "ranges"
+
+
+def test_sim_refuses_a_lidar_range_that_obstacle_distance_cannot_carry(capsys: pytest.CaptureFixture[str]) -> None:
+    """OBSTACLE_DISTANCE's distances are 16-bit centimetres: figure 7.19's 2,500 m lidar cannot be flown over MAVLink
+    (the emulator crashed packing it); one line naming the field, exit 2, and the headless way to fly it."""
+    assert main(["--sim", str(EXAMPLES / "lidar_multiple.yaml"), "--out", "unused", "--no-plot"]) == 2
+    err = capsys.readouterr().err
+    assert "sensing.range_m: 2500 m is beyond what OBSTACLE_DISTANCE carries" in err and len(err.splitlines()) == 1

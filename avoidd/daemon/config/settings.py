@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from avoidd.daemon.arming import ArmingConfig
+from avoidd.daemon.config.ranges import RangeSensingConfig
 from avoidd.daemon.protocol import Autopilot, VehicleType
 from avoidd.daemon.recording import RecordingConfig
 from avoidd.daemon.transport import Endpoint
@@ -108,6 +109,7 @@ class WorldConfig:
     obstacles: tuple[Obstacle, ...] = ()
     fence: bool = False
     fence_refresh_s: float = 30.0
+    ranges: RangeSensingConfig | None = None  # sensing: mavlink (avoidd.daemon.config.ranges): no scenario then
 
 
 @dataclass(frozen=True)

@@ -68,6 +68,7 @@ from avoidd.daemon.protocol.events import (
     Position,
     WindEstimate,
 )
+from avoidd.daemon.protocol.ranges import BadScan, DistanceSensorGroups, RangeDecoder, ScanReceived
 
 __all__ = [
     "Autopilot",
@@ -99,4 +100,8 @@ __all__ = [
     "ParamValue",
     "Position",
     "WindEstimate",
+    "BadScan",
+    "DistanceSensorGroups",
+    "RangeDecoder",
+    "ScanReceived",
 ]
