@@ -36,6 +36,8 @@ from avoidd.daemon.config import Config
 from avoidd.daemon.control import Command, Controller, Telemetry, TickReport
 from avoidd.daemon.errors import ServiceError
 from avoidd.daemon.fence import FenceWatch, index_cell_m, world_with
+from avoidd.daemon.fence_judge import fence_problem
+from avoidd.daemon.guarantee_checks import obstacle_names
 from avoidd.daemon.heartbeat import Heartbeats
 from avoidd.daemon.link_guard import LinkGuard
 from avoidd.daemon.mavsdk_backend import MavsdkSetpoints
@@ -267,6 +269,22 @@ class Service:
         self.world = world = KnownWorld(obstacles, cell_m=cell_m)
         if self.controller is not None:
             self.controller.set_world(world)
+            self._judge_fence(self.controller)
+
+    def _judge_fence(self, c: Controller) -> None:
+        """Do not engage while the fence and the rest of the world void theorem 3 or hold the target (and, with
+        omega_max from the autopilot, the configured world, which the loader could not check without r_c)."""
+        from_autopilot = self.cfg.vehicle_config().max_turn_rate_rad_s is None
+        if (self.fence is None and not (from_autopilot and self.world.obstacles)) or self.sensing is not None:
+            return
+        base = len(self.fence.base) if self.fence is not None else len(self.world.obstacles)
+        why = fence_problem(self.world, base, obstacle_names(self.cfg), c.limits, self.cfg.target)
+        if why != c.refusals.external.get("fence"):
+            if why is not None:
+                log.error("%s: not engaging while it does", why)
+            else:
+                log.info("the fence keeps the guarantee's separation again")
+        c.refusals.block("fence", why)
 
     async def _make_controller(self) -> Controller:
         """The controller, once the turn-rate limit is known (from the configuration or the autopilot)."""
@@ -296,6 +314,7 @@ class Service:
             world = await self.sensing.initial_world(self.telemetry, limits)
         c = Controller(self.cfg, world, limits)
         self.tuning.apply(c)
+        self._judge_fence(c)
         self.reporter.budget(c.limits, self.cfg.failsafe.latency_budget_s)
         return c
 

@@ -162,3 +162,37 @@ def test_a_changed_fence_is_swapped_into_the_running_supervisor() -> None:
     assert len(c.supervisor.world.obstacles) == 2 and c.memory.hood_center is None
     download(90.0, [item(0, 16, 0.0, 0.0, 0.0)])  # a fence we cannot read: the one before stays
     assert len(c.supervisor.world.obstacles) == 2
+
+
+def test_a_fence_that_voids_the_guarantee_is_flown_but_not_engaged_on(caplog: pytest.LogCaptureFixture) -> None:
+    """The fence is checked like every other world (theorem 3's separation, the target free): two zones closer
+    than 2 (r_c + eps), or the target in a zone, and the daemon refuses to engage, says why, and engages again
+    once a refreshed fence keeps the guarantee. The zones are flown whatever (they are what not to enter)."""
+    from avoidd.daemon.control import Controller
+    from avoidd.daemon.service import Service
+
+    doc = {"connection": "udpin:127.0.0.1:0", "vehicle": {"speed_m_s": 10, "max_turn_rate_rad_s": 0.5},
+           "target": [500, 0], "world": {"fence": True, "fence_refresh_s": 30},
+           "origin": {"lat_deg": ORIGIN.lat_deg, "lon_deg": ORIGIN.lon_deg}}  # fmt: skip
+    svc = Service(parse_config(doc))
+    fw = svc.fence
+    assert fw is not None
+    svc.controller = c = Controller(svc.cfg, svc.world, svc.cfg.limits())  # r_c 20 m, eps 3.5 m: 47 m apart
+
+    def download(t: float, items: list[MissionItem]) -> None:
+        fw.download.poll(t)
+        fw.on_event(MissionCount(len(items), MISSION_TYPE_FENCE), t)
+        for it in items:
+            fw.on_event(it, t)
+
+    with caplog.at_level("INFO", logger="avoidd.service"):
+        download(0.0, [item(0, CIRCLE_EXCLUSION, 20.0, 200.0, 0.0), item(1, CIRCLE_EXCLUSION, 20.0, 250.0, 0.0)])
+    why = c.refusals.external.get("fence")
+    assert why is not None and "the fence voids the guarantee" in why and "fence zone" in why
+    assert len(c.supervisor.world.obstacles) == 2  # flown all the same
+    assert any(r.levelname == "ERROR" and "not engaging" in r.getMessage() for r in caplog.records)
+    download(30.0, [item(0, CIRCLE_EXCLUSION, 20.0, 200.0, 0.0), item(1, CIRCLE_EXCLUSION, 20.0, 400.0, 0.0)])
+    assert "fence" not in c.refusals.external  # far enough apart: it may engage again
+    download(60.0, [item(0, CIRCLE_EXCLUSION, 30.0, 500.0, 0.0)])  # the target inside a zone
+    why = c.refusals.external.get("fence")
+    assert why is not None and "target" in why
