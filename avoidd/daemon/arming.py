@@ -37,7 +37,7 @@ log = logging.getLogger("avoidd.arming")
 
 MAV_CMD_COMPONENT_ARM_DISARM = mavlink.MAV_CMD_COMPONENT_ARM_DISARM  # 400
 RULES = ("command", "auto")
-DEFAULT_RULE = {"point_and_go": "command", "autopilot": "auto"}
+DEFAULT_RULE = {"point_and_go": "command", "route": "command", "autopilot": "auto"}
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,7 @@ it (the injectable clock lives in the shell):
    latest attitude, propagated over their age with the unicycle (`arc`) at
    the measured speed and turn rate.
 2. The supervisor's decision. For ``mission: point_and_go`` it flies to the
-   target. For ``mission: autopilot`` the mission command is the vehicle's own
+   target (``route``: on the planner's route, `avoidd.daemon.route_mission`). For ``mission: autopilot`` the mission command is the vehicle's own
    measured turn rate: a synthetic target far ahead on the course the
    vehicle is turning onto makes the point-and-go law return exactly that
    rate (so `avoidd.supervisor` is used as it is); while the daemon has the
@@ -185,7 +185,7 @@ class Controller:
                 self.frozen_target = None
             sup = replace(sup, target=target)
         self.memory, d = sup.step(self.memory, state, now_s)
-        if self.cfg.mission == "point_and_go" and not self.arrived and self.cfg.target is not None:
+        if self.cfg.mission in ("point_and_go", "route") and not self.arrived and self.cfg.target is not None:
             tx, ty = self.cfg.target
             if math.hypot(tx - state.x_m, ty - state.y_m) <= self.arrival_radius_m:
                 self.arrived = True

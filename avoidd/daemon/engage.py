@@ -141,9 +141,13 @@ TABLES: Mapping[str, Mapping[Phase, tuple[tuple[str, Phase], ...]]] = MappingPro
 )
 
 
+# ``route`` (#11) flies to the target as point_and_go does, on the planner's route: it engages by the same table.
+ENGAGES_AS = MappingProxyType({"route": "point_and_go"})
+
+
 def next_phase(mission: str, phase: Phase, facts: Facts) -> tuple[Phase, str | None]:
     """The phase after this tick and the event that led there (None: no row applied, the phase stays)."""
-    for event, target in TABLES[mission].get(phase, ()):
+    for event, target in TABLES[ENGAGES_AS.get(mission, mission)].get(phase, ()):
         if GUARDS[event](facts):
             return target, event
     return phase, None

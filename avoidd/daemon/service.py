@@ -55,6 +55,7 @@ from avoidd.daemon.protocol import (
 )
 from avoidd.daemon.recording import Recorder, open_recorder
 from avoidd.daemon.reporter import Latency, Reporter, SystemdStatus
+from avoidd.daemon.route_mission import route_for
 from avoidd.daemon.setpoints import setpoint_bytes
 from avoidd.daemon.slots import Slots
 from avoidd.daemon.transport import Transport, open_transport, use_guard
@@ -187,7 +188,7 @@ class Service:
         try:
             async with asyncio.TaskGroup() as tg:
                 tg.create_task(self._receive(), name="receive")
-                tg.create_task(self._metronome(), name="metronome")
+                tg.create_task(self.metronome.run(), name="metronome")
                 tg.create_task(self._tick(), name="tick")
                 tg.create_task(self.outbox.run(), name="send")
                 tg.create_task(self._heartbeat(), name="heartbeat")
@@ -308,10 +309,6 @@ class Service:
         self.reporter.budget(c.limits, self.cfg.failsafe.latency_budget_s)
         return c
 
-    async def _metronome(self) -> None:
-        """The rate's floor: `Metronome.run` wakes the tick on the grid d_k = d_0 + k P when none came for a period."""
-        await self.metronome.run()
-
     async def _tick(self) -> None:
         """The control tick: on each new position, and on the metronome's grid when none came for a period.
 
@@ -320,6 +317,7 @@ class Service:
         telemetry's rate.
         """
         self.controller = c = await self._make_controller()
+        self.route = route = route_for(c, self.mapping)  # mission: route, its plans off the tick (route_mission.py)
         self.reporter.start(self.clock.now_s())
         while True:
             await self.slots.tick_woken()
@@ -344,6 +342,8 @@ class Service:
                     self.outbox.flush()  # this tick's mode request first
                     if self.outbox.write(self._encode(cmd)):
                         self._sent(now, pos.rx_s if pos is not None else now)
+            for say in route.after_tick(now, c, report) if route is not None else ():  # the next tick's mission
+                self._say(say)
             for frame in self.announcer.frames(now, self.narrator.observe(now, report)):
                 self.outbox.queue(frame)
             for frame in self.announcer.values(now, report):

@@ -86,7 +86,7 @@ async def run_ticks(
             await clock.sleep((k - phase) * position_period_s + late_s - clock.now_s())
             svc._on_event(Position(0.0, 0.0, 10.0, 0.0, int(1e3 * clock.now_s()), "global"), clock.now_s())
 
-    tasks = [asyncio.create_task(svc._metronome()), asyncio.create_task(svc._tick())]
+    tasks = [asyncio.create_task(svc.metronome.run()), asyncio.create_task(svc._tick())]
     if position_period_s is not None:
         tasks.append(asyncio.create_task(positions()))
     try:

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from avoidd.daemon.config.reader import Reader
+from avoidd.daemon.config.route import check_route
 from avoidd.daemon.config.sections import SECTIONS
 from avoidd.daemon.config.settings import ARDUPLANE_TICK_HZ, Config
 from avoidd.daemon.config.wind import check_wind
@@ -57,9 +58,9 @@ def _check(r: Reader, cfg: Config, tick_given: bool = True) -> Config:
         raise r.fail(key, "cannot be combined with a shadow-mapped scenario yet; write world.sensing: known")
     if cfg.vehicle is None and cfg.scenario is None:
         raise r.fail("vehicle", "is required (or give world.scenario and write vehicle: from_scenario)")
-    if cfg.mission == "point_and_go" and cfg.target is None:
+    if cfg.mission in ("point_and_go", "route") and cfg.target is None:
         if cfg.scenario is None:
-            raise r.fail("target", "is required for mission: point_and_go (or give world.scenario)")
+            raise r.fail("target", f"is required for mission: {cfg.mission} (or give world.scenario)")
         cfg = _replace(cfg, target=cfg.scenario.target)
     if cfg.setpoint.backend == "mavsdk" and cfg.autopilot.flavour is not Autopilot.PX4:
         raise r.fail("setpoint.backend", "mavsdk drives PX4 offboard; use autopilot.flavour: px4 or backend: pymavlink")
@@ -84,6 +85,7 @@ def _check(r: Reader, cfg: Config, tick_given: bool = True) -> Config:
     # #16: the guarantee's preconditions, checked as for a scenario (avoidd.guarantees, in guarantee_checks.py).
     check_config_guarantees(cfg, r.fail)
     check_wind(cfg, r.fail)  # a windy world needs a wind section; the configured wind's limits and separation
+    check_route(cfg, r.fail)  # mission: route: a target no route can reach, proven before flight
     return cfg
 
 

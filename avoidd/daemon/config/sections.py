@@ -16,6 +16,7 @@ from avoidd.daemon.arming import RULES, ArmingConfig
 from avoidd.daemon.config.reader import Reader
 from avoidd.daemon.config.settings import (
     FROM_AUTOPILOT,
+    MISSIONS,
     AutopilotConfig,
     Conformance,
     Failsafe,
@@ -159,7 +160,7 @@ SECTIONS: dict[str, tuple[str, Callable[[Reader, Any], Any]]] = {
     "autopilot": ("autopilot", _autopilot),
     "own_sysid": ("own_sysid", lambda r, v: r.integer(v, "own_sysid", 1, 255)),
     "vehicle": ("vehicle", _vehicle),
-    "mission": ("mission", lambda r, v: r.choice(v, "mission", ("point_and_go", "autopilot"))),
+    "mission": ("mission", lambda r, v: r.choice(v, "mission", MISSIONS)),
     "arming": (
         "arming",
         lambda r, v: r.section(

@@ -23,6 +23,8 @@ from avoidd.vehicle import VehicleLimits
 from avoidd.wind.model import Wind
 
 FROM_AUTOPILOT = "from_autopilot"
+# The daemon's missions: point-and-go to the target, the planner's route to it (#11), the autopilot's own.
+MISSIONS = ("point_and_go", "route", "autopilot")
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,172 @@
+"""The daemon's ``mission: route`` (#11): the planner's route flown through the supervisor, planned off the tick.
+
+`DaemonRoute.after_tick` runs once per control tick, after the tick's setpoint went out. It drives the
+shared route pilot (`avoidd.planner.pilot.RoutePilot`, docs/planner.md, P7) as the headless loop does,
+with one difference: a plan never runs in the tick. The pilot's `observe` (cheap: where the vehicle
+is on the route, whether a plan is due by replan.py's table) runs in the tick; a due plan
+(`PlanRequest.run`, a pure computation on immutable values) runs in a worker thread; the tick that
+finds it finished hands the result to the pilot (`adopt`), and the supervisor flies the newest
+mission from the next tick on (`Supervisor.with_mission`). Meanwhile the supervisor flies the mission
+it had: point-and-go to the target before the first route, the previous route after. One plan runs
+at a time; a plan falling due while one runs is asked for again by the table at the next tick, and
+a world that changed while a plan ran is certified again when it is adopted (`RoutePilot.adopt`).
+
+Threads: the asyncio loop runs receive, tick, send and heartbeat; each plan runs in its own daemon
+thread (a plan holds the GIL for at most the interpreter's switch interval, 5 ms, at a time, so the
+tick still runs between its slices). The plan's wall time is kept (`plan_wall_s`).
+
+What it reads of the controller, each tick: the decision (its effect state and command), the known
+world (`Controller.world`: configured files and scenario, the fence once downloaded, a mapped
+world's published knowledge) and the supervisor's limits (the ground track's in wind; epsilon as
+conformance widens it, the turn limit as the autopilot lowers it). A changed world goes to the
+pilot, changed limits retune it (a plan against them at once).
+
+What it says (log and STATUSTEXT, docs/messages.md): each route planned, the fallback to
+point-and-go where the search finds none (WARNING), and the loiter where none exists (CRITICAL).
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from typing import Any
+
+from avoidd.daemon.announce import CRITICAL, INFO, WARNING, Say
+from avoidd.daemon.control import Controller
+from avoidd.daemon.tick_values import TickReport
+from avoidd.planner.pilot import PlanRequest, RoutePilot
+from avoidd.planner.replan import Outcome, PlanEvent
+from avoidd.planner.route import Route
+from avoidd.planner.search import NoRoute
+from avoidd.vehicle import arc
+
+log = logging.getLogger("avoidd.route")
+
+
+class _Plan:
+    """One plan running in its own thread: `result` once `done`."""
+
+    def __init__(self, req: PlanRequest) -> None:
+        self.req = req
+        self.result: Route | NoRoute | None = None
+        self.wall_s = 0.0
+        self.error: BaseException | None = None
+        self.thread = threading.Thread(target=self._run, name="avoidd-plan", daemon=True)
+        self.thread.start()
+
+    def _run(self) -> None:
+        t0 = time.perf_counter()
+        try:
+            self.result = self.req.run()
+        except BaseException as e:  # handed to the tick, which raises it (the daemon stops: a bug)
+            self.error = e
+        self.wall_s = time.perf_counter() - t0
+
+    @property
+    def done(self) -> bool:
+        return not self.thread.is_alive()
+
+
+class DaemonRoute:
+    """The route mission of one daemon flight (docs/planner.md, "The daemon")."""
+
+    def __init__(self, c: Controller, mapping: Any = None) -> None:
+        """`c`: the flight's controller (its target, arrival radius, world, limits); `mapping`: the shadow mapping
+        whose knowledge the world is (None: the world is the real one, so a proven NoRoute is the truth)."""
+        assert c.cfg.target is not None, "mission: route has a target (the configuration's rule)"
+        self.world = c.world
+        self.limits = c.supervisor.limits
+        self.pilot = RoutePilot(self.limits, c.cfg.target, c.arrival_radius_m, c.world, mapping)
+        self.started = False
+        self.running: _Plan | None = None
+        self.said = 0  # the pilot's plan events already said
+        self.plan_wall_s: list[float] = []  # every plan's wall time in its thread (s)
+
+    @property
+    def phase(self) -> str:
+        """The route controller's phase: following, pointing or loitering."""
+        return self.pilot.state.phase.value
+
+    def after_tick(self, now_s: float, c: Controller, report: TickReport) -> list[Say]:
+        """This tick seen (after its setpoint went out): a finished plan adopted, a due plan started; what to say."""
+        d = report.decision
+        before = self.pilot.mission
+        self._adopt_finished()
+        if c.world is not self.world:  # a knowledge update or the fence, swapped in since the last tick
+            self.world = c.world
+            world = c.world
+        else:
+            world = None
+        if c.supervisor.limits != self.limits:  # epsilon widened or returning, a lower turn limit
+            self.limits = c.supervisor.limits
+            self.pilot.retune(self.limits)
+        if d is not None:
+            if not self.started:
+                lim = self.limits
+                eff = arc(d.effect_state, d.omega_cmd_rad_s, lim.step_s, lim.speed_m_s)
+                self._start(self.pilot.request_start(eff, now_s + lim.step_s, report.state))
+                self.started = True
+            else:
+                req = self.pilot.observe(d, now_s, world, report.state)
+                if req is not None and self.running is None:
+                    self._start(req)
+        if self.pilot.mission is not before:
+            c.supervisor = c.supervisor.with_mission(self.pilot.mission)
+        return self._news()
+
+    def _start(self, req: PlanRequest) -> None:
+        self.running = _Plan(req)
+
+    def _adopt_finished(self) -> None:
+        p = self.running
+        if p is None or not p.done:
+            return
+        self.running = None
+        if p.error is not None:
+            raise p.error
+        assert p.result is not None
+        self.plan_wall_s.append(p.wall_s)
+        self.pilot.adopt(p.req, p.result)
+
+    def _news(self) -> list[Say]:
+        """The plans adopted since the last tick: logged, and said to the ground station where they matter."""
+        out: list[Say] = []
+        events = self.pilot.log
+        for i in range(self.said, len(events)):
+            out.extend(self._say(events[i], events[i - 1] if i > 0 else None))
+        self.said = len(events)
+        return out
+
+    def _say(self, e: PlanEvent, prev: PlanEvent | None) -> list[Say]:
+        again = prev is not None and prev.outcome is e.outcome and e.outcome is not Outcome.PLANNED
+        where = f"route {e.reason.value} at t={e.t_s:.1f} s"
+        if e.outcome is Outcome.PLANNED:
+            log.info("%s: %s", where, e.message)
+            return [Say(INFO, "route", f"route {e.route_length_m:.0f} m ({e.reason.value})")]
+        if e.outcome is Outcome.KEPT:
+            log.info("%s: %s", where, e.message)
+            return []
+        if e.outcome is Outcome.NO_ROUTE:
+            log.log(
+                logging.INFO if again else logging.WARNING,
+                "%s: the planner found no certified route (%s): flying point_and_go instead, the supervisor keeps "
+                "it safe; planning again as the world changes and every %g s",
+                where,
+                e.message,
+                self.pilot.controller.rules.retry_period_s,
+            )
+            return [] if again else [Say(WARNING, "route", "no route found: point_and_go")]
+        log.log(
+            logging.INFO if again else logging.ERROR,
+            "%s: no feasible route reaches the target (%s): loitering on the safe circle, planning again as the "
+            "world changes",
+            where,
+            e.message,
+        )
+        return [] if again else [Say(CRITICAL, "route", "target unreachable: loitering")]
+
+
+def route_for(c: Controller, mapping: Any = None) -> DaemonRoute | None:
+    """The flight's route mission (None unless ``mission: route``)."""
+    return DaemonRoute(c, mapping) if c.cfg.mission == "route" else None
