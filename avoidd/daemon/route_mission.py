@@ -35,6 +35,7 @@ from typing import Any
 from avoidd.daemon.announce import CRITICAL, INFO, WARNING, Say
 from avoidd.daemon.control import Controller
 from avoidd.daemon.tick_values import TickReport
+from avoidd.planner.params import PlannerParams
 from avoidd.planner.pilot import PlanRequest, RoutePilot
 from avoidd.planner.replan import Outcome, PlanEvent
 from avoidd.planner.route import Route
@@ -42,6 +43,8 @@ from avoidd.planner.search import NoRoute
 from avoidd.vehicle import arc
 
 log = logging.getLogger("avoidd.route")
+
+RETUNE_SETTLE_S = 2.0  # looser limits (epsilon returning) reach the pilot once unchanged this long
 
 
 class _Plan:
@@ -71,13 +74,15 @@ class _Plan:
 class DaemonRoute:
     """The route mission of one daemon flight (docs/planner.md, "The daemon")."""
 
-    def __init__(self, c: Controller, mapping: Any = None) -> None:
+    def __init__(self, c: Controller, mapping: Any = None, params: PlannerParams | None = None) -> None:
         """`c`: the flight's controller (its target, arrival radius, world, limits); `mapping`: the shadow mapping
-        whose knowledge the world is (None: the world is the real one, so a proven NoRoute is the truth)."""
+        whose knowledge the world is (None: the world is the real one, so a proven NoRoute is the truth);
+        `params`: the planner's (None: its defaults)."""
         assert c.cfg.target is not None, "mission: route has a target (the configuration's rule)"
         self.world = c.world
-        self.limits = c.supervisor.limits
-        self.pilot = RoutePilot(self.limits, c.cfg.target, c.arrival_radius_m, c.world, mapping)
+        self.limits = self.seen_limits = c.supervisor.limits
+        self.seen_since_s = 0.0
+        self.pilot = RoutePilot(self.limits, c.cfg.target, c.arrival_radius_m, c.world, mapping, params)
         self.started = False
         self.running: _Plan | None = None
         self.said = 0  # the pilot's plan events already said
@@ -98,9 +103,7 @@ class DaemonRoute:
             world = c.world
         else:
             world = None
-        if c.supervisor.limits != self.limits:  # epsilon widened or returning, a lower turn limit
-            self.limits = c.supervisor.limits
-            self.pilot.retune(self.limits)
+        self._retune(now_s, c)
         if d is not None:
             if not self.started:
                 lim = self.limits
@@ -114,6 +117,25 @@ class DaemonRoute:
         if self.pilot.mission is not before:
             c.supervisor = c.supervisor.with_mission(self.pilot.mission)
         return self._news()
+
+    def _retune(self, now_s: float, c: Controller) -> None:
+        """New limits to the pilot: stricter ones at once (the route may not hold in them), looser ones once settled.
+
+        Stricter: epsilon widened, a lower turn limit. A route certified with the wider margin holds in the
+        narrower one, so while epsilon returns (in 5 % steps of eps_0) the pilot is retuned once it has not
+        changed for RETUNE_SETTLE_S, not at each step.
+        """
+        lim = c.supervisor.limits
+        if lim != self.seen_limits:
+            self.seen_limits, self.seen_since_s = lim, now_s
+        if lim == self.limits:
+            return
+        stricter = (
+            lim.tolerance_m > self.limits.tolerance_m or lim.max_turn_rate_rad_s < self.limits.max_turn_rate_rad_s
+        )
+        if stricter or now_s - self.seen_since_s >= RETUNE_SETTLE_S:
+            self.limits = lim
+            self.pilot.retune(lim)
 
     def _start(self, req: PlanRequest) -> None:
         self.running = _Plan(req)

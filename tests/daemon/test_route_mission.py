@@ -1,0 +1,135 @@
+"""The daemon's ``mission: route`` without sockets (avoidd.daemon.route_mission, avoidd.daemon.config.route).
+
+The controller's own supervisor decides each tick; `DaemonRoute.after_tick` is driven as the service drives
+it. What is checked: a target proven unreachable is a one-line configuration error naming ``target``; a plan
+runs in a worker thread and the tick that starts it keeps flying the mission it had (point-and-go before the
+first route); the next tick after the plan finished flies its outcome: the route, point-and-go where the
+search finds none (said: WARNING), the loiter where none exists (said: CRITICAL).
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+
+from avoidd.daemon.announce import CRITICAL, INFO, WARNING
+from avoidd.daemon.config import parse_config
+from avoidd.daemon.control import Controller
+from avoidd.daemon.engage import Phase
+from avoidd.daemon.route_mission import DaemonRoute, route_for
+from avoidd.daemon.tick_values import TickReport
+from avoidd.errors import InputError
+from avoidd.planner import PlannerParams
+from avoidd.planner.follower import Loiter, RouteMission
+from avoidd.supervisor.mission import PointAndGo
+from avoidd.vehicle import VehicleState
+from tests.common import ROOT
+
+U_TRAP = ROOT / "examples" / "route_u_trap.yaml"
+# A target in a slot 30 m wide (r_c = 40 m): no maneuver centre near it is viable (reach.py, case 1).
+SLOT = [[200, -100], [485, -100], [485, 100], [200, 100], [200, 15], [400, 15], [400, -15], [200, -15]]
+# A target in a cavity whose mouth (20 m) no maneuver circle fits through (reach.py, case 2: needs the start).
+CAVITY = [[300, 10], [300, 200], [700, 200], [700, -200], [300, -200], [300, -10], [330, -10], [330, -170],
+          [670, -170], [670, 170], [330, 170], [330, 10]]  # fmt: skip
+
+
+def world(tmp_path: Path, points: list[list[int]], target: list[int]) -> Path:
+    doc = yaml.safe_load(U_TRAP.read_text())
+    doc.update(target=target, obstacles=[{"type": "polygon", "points": points}])
+    p = tmp_path / "world.yaml"
+    p.write_text(yaml.safe_dump(doc))
+    return p
+
+
+def config(scenario: Path, **over: Any) -> Any:
+    doc = {"connection": "udpin:127.0.0.1:0", "world": {"scenario": str(scenario)}, "vehicle": "from_scenario"}
+    return parse_config({"mission": "route", **doc, **over}, "avoidd.yaml")
+
+
+def fly_ticks(c: Controller, route: DaemonRoute, n: int, wait: bool = True) -> list[Any]:
+    """`n` ticks from the scenario's start, flown as the headless loop flies (the state is the effect state's
+    predecessor); `wait`: each plan finishes before the next tick (what the tick does not do in the daemon)."""
+    says: list[Any] = []
+    state = VehicleState(0.0, 0.0, 0.0)
+    tau = c.limits.step_s
+    for k in range(n):
+        t = k * tau
+        c.memory, d = c.supervisor.step(c.memory, state, t)
+        says += route.after_tick(t, c, TickReport(Phase.COMMANDING, d, state, 0.0))
+        if wait and route.running is not None:
+            route.running.thread.join()
+        state = VehicleState(*state)  # the vehicle stands still: these tests are about what is flown next
+    return says
+
+
+def test_mission_route_is_a_mission_and_needs_a_target() -> None:
+    doc = {"connection": "udpin:127.0.0.1:0", "vehicle": {"speed_m_s": 10, "max_turn_rate_rad_s": 0.25}}
+    with pytest.raises(InputError, match=r"avoidd.yaml: target: is required for mission: route"):
+        parse_config({**doc, "mission": "route"}, "avoidd.yaml")
+    with pytest.raises(InputError, match=r"mission: must be one of .*route"):
+        parse_config({**doc, "mission": "waypoints", "target": [1, 2]}, "avoidd.yaml")
+    cfg = parse_config({**doc, "mission": "route", "target": [500, 0]}, "avoidd.yaml")
+    assert cfg.mission == "route" and cfg.arming.rule_for(cfg.mission) == "command"
+
+
+def test_a_target_proven_unreachable_is_a_config_error_naming_target(tmp_path: Path) -> None:
+    sc = world(tmp_path, SLOT, [600, 300])
+    with pytest.raises(InputError) as e:
+        config(sc, target=[300, 0])
+    assert str(e.value).startswith("avoidd.yaml: target: no feasible route reaches it (mission: route): ")
+    assert "\n" not in str(e.value)
+    assert config(sc, target=[300, 0], mission="point_and_go").target == (300.0, 0.0)  # point_and_go flies it
+    assert config(sc).target == (600.0, 300.0)
+
+
+def test_the_plan_runs_off_the_tick_and_the_route_is_flown_from_the_next_tick(
+    caplog: pytest.LogCaptureFixture,
+) -> None:
+    caplog.set_level(logging.INFO, logger="avoidd.route")
+    cfg = config(U_TRAP)
+    c = Controller(cfg, cfg.scenario.world(), cfg.limits())
+    route = route_for(c)
+    assert (
+        route is not None and route_for(Controller(config(U_TRAP, mission="point_and_go"), c.world, c.limits)) is None
+    )
+    says = fly_ticks(c, route, 1, wait=False)
+    assert route.running is not None, "the first plan runs in its thread"
+    assert isinstance(c.supervisor.mission, PointAndGo) and says == [], "meanwhile the tick flies point-and-go"
+    route.running.thread.join()
+    says = fly_ticks(c, route, 1)
+    assert isinstance(c.supervisor.mission, RouteMission) and route.phase == "following"
+    assert [(s.severity, s.text) for s in says] == [(INFO, "route 465 m (start)")]
+    assert "route start at t=0.0 s: route of 465 m" in caplog.text
+    assert len(route.plan_wall_s) == 1 and route.plan_wall_s[0] > 0.0
+
+
+def test_where_the_search_finds_no_route_it_flies_point_and_go_and_says_so(caplog: pytest.LogCaptureFixture) -> None:
+    caplog.set_level(logging.INFO, logger="avoidd.route")
+    cfg = config(U_TRAP)
+    c = Controller(cfg, cfg.scenario.world(), cfg.limits())
+    route = DaemonRoute(c, params=PlannerParams(max_expansions=1))  # a search cut short: it finds none
+    says = fly_ticks(c, route, 3)
+    assert route.phase == "pointing" and isinstance(c.supervisor.mission, PointAndGo)
+    assert [(s.severity, s.key, s.text) for s in says] == [(WARNING, "route", "no route found: point_and_go")]
+    warned = [r for r in caplog.records if r.levelno == logging.WARNING]
+    assert len(warned) == 1 and "flying point_and_go instead, the supervisor keeps it safe" in warned[0].message
+
+
+def test_where_no_route_exists_in_flight_it_loiters_and_says_so(
+    tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    caplog.set_level(logging.INFO, logger="avoidd.route")
+    cfg = config(world(tmp_path, CAVITY, [500, 0]))  # the target itself is clear: no error before flight
+    c = Controller(cfg, cfg.scenario.world(), cfg.limits())
+    route = route_for(c)
+    assert route is not None
+    says = fly_ticks(c, route, 3)
+    assert route.phase == "loitering" and isinstance(c.supervisor.mission, Loiter)
+    assert [(s.severity, s.text) for s in says] == [(CRITICAL, "target unreachable: loitering")]
+    assert any(
+        r.levelno == logging.ERROR and "no feasible route reaches the target" in r.message for r in caplog.records
+    )
