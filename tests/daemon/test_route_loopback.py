@@ -1,0 +1,116 @@
+"""Liveness over MAVLink (#11): the U trap flown through the daemon with ``mission: route`` against the fitted
+autopilots, and point_and_go's control run that does not arrive.
+
+The world is the one that made the daemon fly a figure-eight for 150 s against ArduPilot's SITL (ArduCopter,
+10 m/s, 0.25 rad/s, point_and_go): a U opening towards the vehicle across the track to the target
+(examples/route_u_trap.yaml), and the same U scaled to the plane's r_c for ArduPlane with
+systemd/avoidd.arduplane.yaml's limits. sim-bridge flies `--realism ardupilot` (the copter and the plane fitted
+to their SITL logs, docs/emulator_fit.md). Each claim is checked independently of the daemon: arrival by the
+emulator's own pose, no collision by the swept check of the emulator's trajectory (tests/swept.py), every
+setpoint decoded and within omega_max (tests.faults). The supervisor's avoid share is the fraction of ticks in
+avoid_left / avoid_right.
+
+Measured (speedup 8, this machine): copter route arrives in 50-52 s (straight line 42 s; headless 46.6 s),
+avoid share 0, clearance 15-26 m; plane route in 42.3 s (straight line 40.9 s), avoid share 0, clearance
+30.5 m. point_and_go: neither arrives in 100 s; the plane avoids 93 % of its ticks (clearance 10.3 m);
+the copter cuts the tip of the U's lower arm during avoid_right (swept clearance <= 0, a known defect of the
+supervisor against the fitted ArduCopter, reported in #11's notes; it is on main too), so that check is
+an expected failure there.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
+
+import pytest
+import yaml
+
+from avoidd.offline.verify import swept_clearance
+from avoidd.supervisor import Mode
+from tests.common import ROOT
+from tests.faults import flight, write_scenario
+from tests.swept import assert_no_collision
+
+pytestmark = pytest.mark.asyncio
+SPEEDUP = 8.0
+U_TRAP = ROOT / "examples" / "route_u_trap.yaml"
+SHIPPED = yaml.safe_load((ROOT / "systemd" / "avoidd.arduplane.yaml").read_text())
+# The U of examples/route_u_trap.yaml scaled to the plane's r_c = 88 m (3.2 r_c wide inside, 2 r_c deep).
+PLANE_U_TRAP = """
+name: plane_u_trap
+vehicle: {speed_m_s: 22.0, max_turn_rate_rad_s: 0.25, delay_s: 0.5, step_s: 0.04}
+start: [0.0, 0.0, 0.0]
+target: [900.0, 0.0]
+arrival_radius_m: 60.0
+max_time_s: 150.0
+obstacles:
+  - type: polygon
+    points: [[352, -185], [572, -185], [572, 185], [352, 185], [352, 141], [528, 141], [528, -141], [352, -141]]
+"""
+ARRIVES_S = {"copter": 65.0, "plane": 50.0}  # the stated times (straight line: 42 s and 40.9 s)
+CONTROL_S = 100.0  # point_and_go's control run: not arrived by then
+
+
+def _world(tmp_path: Path, vtype: str) -> Path:
+    return U_TRAP if vtype == "copter" else write_scenario(tmp_path, PLANE_U_TRAP)
+
+
+def _options(vtype: str) -> dict[str, Any]:
+    """The copter: the scenario's vehicle; the plane: the shipped ArduPlane configuration's flying sections."""
+    if vtype == "copter":
+        return {"emulator_kwargs": {"realism": "ardupilot"}}
+    keys = ("vehicle", "rates", "setpoint", "failsafe", "conformance")
+    return {"vehicle_type": "plane", **{k: SHIPPED[k] for k in keys}}
+
+
+def _path(rows: Any) -> SimpleNamespace:
+    return SimpleNamespace(x=[r.x_m for r in rows], y=[r.y_m for r in rows])
+
+
+async def _fly(world: Path, vtype: str, mission: str, limit_s: float) -> tuple[Any, bool, float, float]:
+    """(flight, arrived, the emulator's time at the end, the avoid share)."""
+    modes: list[Mode] = []
+    async with flight(world, speedup=SPEEDUP, mission=mission, **_options(vtype)) as f:
+        assert f.emulator.realism.value == "ardupilot"
+        f.service.on_tick = lambda r: modes.append(r.decision.mode) if r.decision is not None else None
+        arrived = await f.until(f.reached, limit_s)
+        t_s = f.emulator.now_s()
+        assert f.audit.outside_guided == 0 and f.audit.setpoints > 500
+    share = sum(1 for m in modes if m.avoiding) / len(modes)
+    return f, arrived, t_s, share
+
+
+@pytest.mark.parametrize("vtype", ["copter", "plane"])
+async def test_the_route_mission_arrives_through_the_u_trap(
+    tmp_path: Path, vtype: str, caplog: pytest.LogCaptureFixture
+) -> None:
+    caplog.set_level(logging.INFO, logger="avoidd.route")
+    f, arrived, t_s, share = await _fly(_world(tmp_path, vtype), vtype, "route", ARRIVES_S[vtype])
+    assert arrived, f"{vtype}: not arrived within {ARRIVES_S[vtype]} s"
+    clearance = assert_no_collision(f.scenario, _path(f.emulator.trajectory))
+    route = f.service.route
+    first = route.pilot.log[0]
+    print(f"{vtype} route: arrived in {t_s:.1f} s, clearance {clearance:.1f} m, avoid share {share:.3f}, "
+          f"{len(route.pilot.log)} plans, first {first.route_length_m:.0f} m, plan wall ms "
+          f"{[round(w * 1e3, 1) for w in route.plan_wall_s]}")  # fmt: skip
+    assert first.outcome.value == "planned" and first.reason.value == "start"
+    assert share < 0.05, "the route goes round the U: the supervisor hardly has to avoid"
+    assert "route start at" in caplog.text
+
+
+@pytest.mark.parametrize("vtype", ["copter", "plane"])
+async def test_point_and_go_does_not_arrive_through_the_u_trap(tmp_path: Path, vtype: str) -> None:
+    """The control run: the same world and vehicle with point_and_go is still inside the U after CONTROL_S."""
+    f, arrived, t_s, share = await _fly(_world(tmp_path, vtype), vtype, "point_and_go", CONTROL_S)
+    assert not arrived and t_s >= CONTROL_S
+    assert share > 0.5, "the supervisor avoids most of the time: circles in the U"
+    clearance, which = swept_clearance(f.scenario, _path(f.emulator.trajectory))
+    print(f"{vtype} point_and_go: not arrived in {t_s:.1f} s, avoid share {share:.3f}, clearance {clearance:.1f} m")
+    if vtype == "copter" and clearance <= 0.0:
+        pytest.xfail(
+            f"known defect: the fitted ArduCopter cuts obstacles[{which}] by {-clearance:.3f} m in avoid_right"
+        )
+    assert clearance > 0.0
