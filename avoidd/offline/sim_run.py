@@ -34,7 +34,7 @@ import math
 import signal
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from avoidd.clock import ScaledClock
@@ -127,7 +127,7 @@ def _sim_config(sc: Scenario, scenario_path: str, origin: tuple[float, float, fl
         "autopilot": {"flavour": autopilot, "type": vtype, "sysid": 1, "compid": 1},
         "world": {"scenario": str(Path(scenario_path).resolve())},
         "vehicle": "from_scenario",
-        "mission": "point_and_go",
+        "mission": sc.mission,  # the scenario's own: route by default, point_and_go where the file says (#11)
         # `avoidd --sim SCENARIO` is the request to fly it: armed from the start (docs/arming.md). A vehicle's
         # configuration keeps the default rule, armed by the ground station's command.
         "arming": {"rule": "auto"},
@@ -229,6 +229,9 @@ async def fly(
     if not traj_path.exists():
         raise ServiceError(f"the emulator wrote no trajectory (exit code {proc.returncode}; see {log_path})")
     result = sim_result(sc, read_emulator_trajectory(traj_path), modes, wall)
+    route = getattr(svc, "route", None)  # mission: route: the daemon's plans, as `avoidd simulate` reports them
+    if route is not None:
+        result = replace(result, mission="route", plans=route.pilot.log, routes=tuple(route.pilot.routes))
     traj_path.unlink()
     write_outputs(result, out_dir, plot=plot, title=f"{sc.name} over MAVLink ({autopilot} {vehicle_type} x{speedup:g})")
     return SimOutcome(result, out_dir, tlog_path)

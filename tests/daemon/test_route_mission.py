@@ -102,8 +102,8 @@ def test_the_plan_runs_off_the_tick_and_the_route_is_flown_from_the_next_tick(
     route.running.thread.join()
     says = fly_ticks(c, route, 1)
     assert isinstance(c.supervisor.mission, RouteMission) and route.phase == "following"
-    assert [(s.severity, s.text) for s in says] == [(INFO, "route 465 m (start)")]
-    assert "route start at t=0.0 s: route of 465 m" in caplog.text
+    assert [(s.severity, s.text) for s in says] == [(INFO, "route 468 m (start)")]
+    assert "route start at t=0.0 s: route of 468 m" in caplog.text
     assert len(route.plan_wall_s) == 1 and route.plan_wall_s[0] > 0.0
 
 

@@ -203,3 +203,21 @@ def test_a_successful_demo_warns_of_nothing(tmp_path: Path, capsys: pytest.Captu
     log = (tmp_path / "out" / "session.log").read_text()
     bad = [line for line in log.splitlines() if any(w in line for w in ("WARNING", "ERROR", "CRITICAL"))]
     assert bad == [], log
+
+
+def test_sim_flies_the_scenarios_own_mission_route_through_the_u_trap(tmp_path: Path) -> None:
+    """`avoidd --sim` flies the file's mission (#11): route by default and in examples/route_u_trap.yaml, which
+    arrives against the fitted ArduCopter; point_and_go where the file says (the thesis examples, above)."""
+    path = EXAMPLES / "route_u_trap.yaml"
+    sc = load_scenario(path)
+    assert sc.mission == "route"
+    out = tmp_path / "out"
+    code = main(["--sim", str(path), "--out", str(out), "--speedup", SPEEDUP, "--realism", "ardupilot", "--no-plot"])
+    summary = json.loads((out / "summary.json").read_text())
+    assert code == 0 and summary["reached"] is True and summary["collided"] is False
+    assert summary["mission"] == "route" and summary["time_s"] < 65.0  # the straight line: 41 s
+    assert summary["replans"] >= 1 and "point_and_go_fallbacks" in summary  # the daemon's plans, as headless
+    assert "mission route" in (out / "session.log").read_text()
+    assert_no_collision(sc, read_trajectory(out))
+    pg = load_scenario(EXAMPLES / "fig7_01_wall.yaml")
+    assert pg.mission == "point_and_go"
