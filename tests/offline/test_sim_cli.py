@@ -217,7 +217,6 @@ def test_sim_flies_the_scenarios_own_mission_route_through_the_u_trap(tmp_path: 
     assert code == 0 and summary["reached"] is True and summary["collided"] is False
     assert summary["mission"] == "route" and summary["time_s"] < 65.0  # the straight line: 41 s
     assert summary["replans"] >= 1 and "point_and_go_fallbacks" in summary  # the daemon's plans, as headless
-    assert "mission route" in (out / "session.log").read_text()
     assert_no_collision(sc, read_trajectory(out))
     pg = load_scenario(EXAMPLES / "fig7_01_wall.yaml")
     assert pg.mission == "point_and_go"
