@@ -43,10 +43,15 @@ world: {scenario: ../examples/fig7_02_convex_polygon.yaml, sensing: scenario}
 # autopilot always wins). tolerance_m: auto is (T_d + 7 tau) U with tau the tick period.
 vehicle: from_scenario
 
-# point_and_go: fly to `target` (x east, y north, metres; default: the scenario's target);
+# route: fly the shortest curvature-feasible route to `target` round the known obstacles (docs/planner.md,
+# P10: planned off the tick, replanned when pushed off or the world changes; point_and_go, said so, where
+# the search finds none; a target no route can reach is an error here, naming `target`);
+# point_and_go: fly to `target` (x east, y north, metres; default: the scenario's target) knowing nothing of
+# obstacles, the supervisor alone keeping it safe (the thesis' controller: it can circle in a U for ever);
 # autopilot: watch the autopilot's own mission and take over into GUIDED/OFFBOARD only for an
 # avoidance maneuver, then hand back the mode it found.
-mission: point_and_go
+# Without this key: world.scenario's mission (a scenario's own default is route), else route.
+mission: route
 #   target: [2000.0, 500.0]
 
 # The arming rule: when avoidd may command the vehicle at all (docs/arming.md). GUIDED is not consent:

@@ -223,6 +223,7 @@ def daemon_config(scenario_path: Path, port: int, **overrides: object) -> Config
         "vehicle": "from_scenario",
         "origin": {"lat_deg": o.lat_deg, "lon_deg": o.lon_deg, "alt_m": o.alt_m},
         "arming": {"rule": "auto"},  # armed from the start: these flights test the daemon, not the arming rule
+        "mission": "point_and_go",  # the supervisor's avoidance is what these flights test (route goes round)
     }
     doc.update(overrides)
     return parse_config(doc, "test")

@@ -7,12 +7,11 @@ it (the injectable clock lives in the shell):
 1. The state at the tick time: the latest position, with the heading of the
    latest attitude, propagated over their age with the unicycle (`arc`) at
    the measured speed and turn rate.
-2. The supervisor's decision. For ``mission: point_and_go`` it flies to the
-   target (``route``: on the planner's route, `avoidd.daemon.route_mission`). For ``mission: autopilot`` the mission command is the vehicle's own
-   measured turn rate: a synthetic target far ahead on the course the
-   vehicle is turning onto makes the point-and-go law return exactly that
-   rate (so `avoidd.supervisor` is used as it is); while the daemon has the
-   vehicle, the target is frozen on the course the mission was flying.
+2. The supervisor's decision. For ``mission: point_and_go`` it flies to the target (``route``: on the
+   planner's route, `avoidd.daemon.route_mission`). For ``mission: autopilot`` the mission command is the
+   vehicle's own measured turn rate: a synthetic target far ahead on the course the vehicle is turning
+   onto makes the point-and-go law return exactly that rate (so `avoidd.supervisor` is used as it is);
+   while the daemon has the vehicle, the target is frozen on the course the mission was flying.
 3. The phase of `avoidd.daemon.engage` (whether the daemon may command at all). It does
    not engage while something it needs is missing (`avoidd.daemon.refusals`): telemetry
    slower or older than epsilon covers, a vehicle departing from the model with on_departure

@@ -42,12 +42,14 @@ def parse_config(
         raise r.fail("connection", "is required (for example udpin:0.0.0.0:14550)")
     cfg = Config(connection=str(doc["connection"]), source=source, **values)
     rates = doc.get("rates")
-    return _check(r, cfg, tick_given=isinstance(rates, Mapping) and "tick_hz" in rates)
+    return _check(r, cfg, tick_given=isinstance(rates, Mapping) and "tick_hz" in rates, mission_given="mission" in doc)
 
 
-def _check(r: Reader, cfg: Config, tick_given: bool = True) -> Config:
+def _check(r: Reader, cfg: Config, tick_given: bool = True, mission_given: bool = True) -> Config:
     """Cross-field rules."""
     cfg = world_obstacles(r, cfg)
+    if not mission_given:  # #11: the scenario's mission (its own default: route), or route
+        cfg = _replace(cfg, mission=cfg.scenario.mission if cfg.scenario is not None else "route")
     arduplane = cfg.autopilot.flavour is Autopilot.ARDUPILOT and cfg.autopilot.type is VehicleType.PLANE
     if arduplane and not tick_given:  # tick at the rate ArduPlane streams at its default SCHED_LOOP_RATE
         cfg = _replace(cfg, rates=_replace(cfg.rates, tick_hz=ARDUPLANE_TICK_HZ))

@@ -133,7 +133,7 @@ class Config:
     autopilot: AutopilotConfig = field(default_factory=AutopilotConfig)
     own_sysid: int | None = None
     vehicle: VehicleConfig | None = None  # None: the world scenario's vehicle
-    mission: str = "point_and_go"
+    mission: str = "route"  # a file without the key: world.scenario's mission, or route (loader.py)
     arming: ArmingConfig = field(default_factory=ArmingConfig)  # who lets avoidd command (avoidd.daemon.arming)
     target: tuple[float, float] | None = None
     scenario: Scenario | None = None

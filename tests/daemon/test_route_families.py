@@ -1,0 +1,95 @@
+"""Liveness over MAVLink (#11 item 2): worlds of the planner's liveness families flown headless and through the
+daemon (``mission: route``) against the fitted ArduCopter and ArduPlane; the outcomes agree.
+
+The families are `avoidd.offline.trapgen`'s (drawn for its 15 m/s, r_c = 30 m multicopter) scaled to the vehicle
+flown: every length by r_c / 30 m, the vehicle the fitted copter (10 m/s, 0.25 rad/s, T_d = 0.4 s, tick 50 Hz)
+or the fitted plane (22 m/s, 0.25 rad/s, T_d = 0.5 s, tick 25 Hz), epsilon `auto`. A draw the scenario checks
+refuse once scaled (theorem 3's separation with the new epsilon) is replaced by the next seed, as `family`
+does. Each world: headless arrives, and the MAVLink flight arrives within 1.25 x the headless time + 10 s,
+no collision by the swept check of the emulator's trajectory, every setpoint within omega_max.
+``AVOIDD_ALL_FAMILIES=1`` flies four seeds of each family and vehicle (the default: one world each, lean).
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
+
+import pytest
+import yaml
+
+from avoidd.errors import ScenarioError
+from avoidd.files.scenario import parse_scenario
+from avoidd.offline.simulate import simulate
+from avoidd.offline.trapgen import family
+from tests.common import ROOT
+from tests.faults import flight
+from tests.swept import assert_no_collision
+
+pytestmark = pytest.mark.asyncio
+SHIPPED = yaml.safe_load((ROOT / "systemd" / "avoidd.arduplane.yaml").read_text())
+VEHICLES = {
+    "copter": {"speed_m_s": 10.0, "max_turn_rate_rad_s": 0.25, "delay_s": 0.4, "step_s": 0.02},
+    "plane": {"speed_m_s": 22.0, "max_turn_rate_rad_s": 0.25, "delay_s": 0.5, "step_s": 0.04},
+}
+FAMILY_RC_M, FAMILY_SPEED_M_S = 30.0, 15.0  # trapgen's multicopter
+ALL = bool(os.environ.get("AVOIDD_ALL_FAMILIES"))
+CASES = [
+    (name, vtype, seed)
+    for vtype, names in (("copter", ("u_trap", "maze", "close_target")), ("plane", ("maze", "close_target")))
+    for name in names
+    for seed in (range(4) if ALL else range(1))
+]
+
+
+def scaled(name: str, seed: int, vtype: str) -> dict[str, Any]:
+    """The family's world for `vtype`: the first draw from `seed` on that the scenario checks accept once scaled."""
+    v = VEHICLES[vtype]
+    k = v["speed_m_s"] / v["max_turn_rate_rad_s"] / FAMILY_RC_M
+    for s in range(seed, seed + 50):
+        doc = copy.deepcopy(family(name, s, "copter")[0])
+        doc.pop("passage", None)
+        doc["vehicle"] = {**v, "tolerance_m": "auto"}
+        doc["start"] = [k * doc["start"][0], k * doc["start"][1], doc["start"][2]]
+        doc["target"] = [k * c for c in doc["target"]]
+        doc["arrival_radius_m"] = k * doc["arrival_radius_m"]
+        doc["max_time_s"] = doc["max_time_s"] * k * FAMILY_SPEED_M_S / v["speed_m_s"]
+        for o in doc["obstacles"]:
+            if "points" in o:
+                o["points"] = [[k * x, k * y] for x, y in o["points"]]
+            if "center" in o:
+                o["center"], o["radius"] = [k * c for c in o["center"]], k * o["radius"]
+        try:
+            parse_scenario(copy.deepcopy(doc), doc["name"])
+        except ScenarioError:
+            continue
+        return doc
+    raise AssertionError(f"no {name} world for the {vtype} near seed {seed}")
+
+
+def _options(vtype: str) -> dict[str, Any]:
+    if vtype == "copter":
+        return {"emulator_kwargs": {"realism": "ardupilot"}}
+    return {"vehicle_type": "plane", **{k: SHIPPED[k] for k in ("rates", "setpoint", "failsafe", "conformance")}}
+
+
+@pytest.mark.parametrize(("name", "vtype", "seed"), CASES)
+async def test_family_world_arrives_over_mavlink_as_headless(tmp_path: Path, name: str, vtype: str, seed: int) -> None:
+    doc = scaled(name, seed, vtype)
+    path = tmp_path / "world.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    headless = simulate(parse_scenario(copy.deepcopy(doc), str(path)))
+    assert headless.reached and not headless.collided and headless.mission == "route"
+    limit_s = 1.25 * headless.time_s + 10.0
+    async with flight(path, speedup=8.0, mission="route", **_options(vtype)) as f:
+        arrived = await f.until(f.reached, limit_s)
+        t_s = f.emulator.now_s()
+        plans = len(f.service.route.pilot.log)
+    rows = f.emulator.trajectory
+    clearance = assert_no_collision(f.scenario, SimpleNamespace(x=[r.x_m for r in rows], y=[r.y_m for r in rows]))
+    print(f"{name} {vtype} seed {seed}: headless {headless.time_s:.1f} s, MAVLink {t_s:.1f} s "
+          f"({'arrived' if arrived else 'NOT arrived'}), clearance {clearance:.1f} m, {plans} plans")  # fmt: skip
+    assert arrived, f"headless arrives in {headless.time_s:.1f} s; over MAVLink not within {limit_s:.1f} s"
