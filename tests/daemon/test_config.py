@@ -43,7 +43,7 @@ def test_defaults() -> None:
     cfg = parse_config(BASE)
     assert cfg.autopilot.flavour is Autopilot.ARDUPILOT and cfg.autopilot.type is VehicleType.COPTER
     assert (cfg.autopilot.sysid, cfg.autopilot.compid) == (1, 1)
-    assert cfg.rates.tick_hz == 50.0 and cfg.mission == "point_and_go" and cfg.origin is None
+    assert cfg.rates.tick_hz == 50.0 and cfg.mission == "route" and cfg.origin is None  # #11: route by default
     lim = cfg.limits()
     assert lim.step_s == 0.02 and lim.tolerance_m == pytest.approx((0.0 + 7 * 0.02) * 10.0)
 
@@ -94,7 +94,7 @@ def test_from_autopilot_turn_rate_is_accepted_and_unknown_until_read() -> None:
             "vehicle.tolerance_m",
             "half the distance",
         ),
-        (with_(mission="loiter"), "mission", "point_and_go, autopilot"),
+        (with_(mission="loiter"), "mission", "point_and_go, route, autopilot"),
         (with_(target=None), "target", "is required"),
         (with_(target=[1, 2, 3]), "target", "x_east_m"),
         (with_(origin={"lat_deg": 95, "lon_deg": 0}), "origin.lat_deg", "-90..90"),
