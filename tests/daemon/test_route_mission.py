@@ -133,3 +133,14 @@ def test_where_no_route_exists_in_flight_it_loiters_and_says_so(
     assert any(
         r.levelno == logging.ERROR and "no feasible route reaches the target" in r.message for r in caplog.records
     )
+
+
+def test_a_configuration_that_does_not_choose_flies_the_scenarios_mission_or_route() -> None:
+    doc = {"connection": "udpin:127.0.0.1:0", "vehicle": "from_scenario"}
+    thesis = ROOT / "examples" / "fig7_01_wall.yaml"  # says mission: point_and_go
+    assert parse_config({**doc, "world": {"scenario": str(thesis)}}, "a.yaml").mission == "point_and_go"
+    assert parse_config({**doc, "world": {"scenario": str(U_TRAP)}}, "a.yaml").mission == "route"
+    own = {"connection": "udpin:127.0.0.1:0", "vehicle": {"speed_m_s": 10, "max_turn_rate_rad_s": 0.25}}
+    assert parse_config({**own, "target": [500, 0]}, "a.yaml").mission == "route"
+    chosen = {**doc, "world": {"scenario": str(thesis)}, "mission": "route"}
+    assert parse_config(chosen, "a.yaml").mission == "route"
