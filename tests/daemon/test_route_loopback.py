@@ -22,6 +22,8 @@ the U's arm (swept clearance -0.001 m), the vehicle outside the model the superv
 from __future__ import annotations
 
 import logging
+import math
+import re
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
@@ -32,6 +34,8 @@ import yaml
 from avoidd.offline.verify import swept_clearance
 from avoidd.supervisor import Mode
 from tests.common import ROOT
+from tests.daemon.test_ground_station import CRITICAL, INFO, ground_station
+from tests.daemon.test_route_mission import CAVITY
 from tests.faults import flight, write_scenario
 from tests.swept import assert_no_collision
 
@@ -115,3 +119,26 @@ async def test_point_and_go_does_not_arrive_through_the_u_trap(tmp_path: Path, v
             f"known defect: the fitted ArduCopter cuts obstacles[{which}] by {-clearance:.3f} m in avoid_right"
         )
     assert clearance > 0.0
+
+
+async def test_the_ground_station_is_told_the_route_and_the_loiter(tmp_path: Path) -> None:
+    """A pymavlink ground station hears the route planned (INFO) and, where none exists, the loiter (CRITICAL)."""
+    with ground_station() as gcs:
+        async with flight(U_TRAP, speedup=SPEEDUP, mission="route", ground_station=gcs.address) as f:
+            assert await f.until(lambda: bool(gcs.said("route ")), 10.0), gcs.texts
+        gcs.read()
+        routes = [(sev, text) for sev, text in gcs.texts if text.startswith("avoidd: route ")]
+        assert routes and routes[0][0] == INFO and re.fullmatch(r"avoidd: route \d+ m \(start\)", routes[0][1]), routes
+    doc = yaml.safe_load(U_TRAP.read_text())  # the target in a cavity whose 20 m mouth no maneuver circle fits
+    doc.update(target=[500, 0], obstacles=[{"type": "polygon", "points": CAVITY}])
+    cavity = tmp_path / "cavity.yaml"
+    cavity.write_text(yaml.safe_dump(doc))
+    with ground_station() as gcs:
+        async with flight(cavity, speedup=SPEEDUP, mission="route", ground_station=gcs.address) as f:
+            assert await f.until(lambda: bool(gcs.said("target unreachable")), 10.0), gcs.texts
+            assert f.service.route is not None and f.service.route.phase == "loitering"
+            assert await f.until(lambda: f.emulator.now_s() > 20.0, 30.0)
+        assert gcs.said("target unreachable: loitering") == [CRITICAL] and not gcs.said("route ")
+    rows = f.emulator.trajectory
+    assert_no_collision(f.scenario, _path(rows))
+    assert max(math.hypot(r.x_m, r.y_m) for r in rows) < 3.0 * 40.0, "it loiters near the start"
