@@ -76,11 +76,19 @@ def _path(rows: Any) -> SimpleNamespace:
 
 
 async def _fly(world: Path, vtype: str, mission: str, limit_s: float) -> tuple[Any, bool, float, float]:
-    """(flight, arrived, the emulator's time at the end, the avoid share)."""
+    """(flight, arrived, the emulator's time at the end, the avoid share); `f.eps` is epsilon at each tick."""
     modes: list[Mode] = []
+    eps: list[tuple[float, float]] = []
+
+    def on_tick(r: Any) -> None:
+        eps.append((f.emulator.now_s(), r.tolerance_m))
+        if r.decision is not None:
+            modes.append(r.decision.mode)
+
     async with flight(world, speedup=SPEEDUP, mission=mission, **_options(vtype)) as f:
         assert f.emulator.realism.value == "ardupilot"
-        f.service.on_tick = lambda r: modes.append(r.decision.mode) if r.decision is not None else None
+        f.service.on_tick = on_tick
+        f.eps = eps  # type: ignore[attr-defined]
         arrived = await f.until(f.reached, limit_s)
         t_s = f.emulator.now_s()
         assert f.audit.outside_guided == 0 and f.audit.setpoints > 500
@@ -104,6 +112,9 @@ async def test_the_route_mission_arrives_through_the_u_trap(
     assert first.outcome.value == "planned" and first.reason.value == "start"
     assert share < 0.3, "the route goes round the U: the supervisor avoids little (point_and_go: most of the time)"
     assert "route start at" in caplog.text
+    eps0 = f.service.controller.watch.configured_m
+    early = [e for t, e in f.eps if t <= 5.0]
+    assert early and max(early) == eps0, "accelerating from hover (or launching) is no departure: epsilon stays"
 
 
 @pytest.mark.parametrize("vtype", ["copter", "plane"])
