@@ -12,8 +12,9 @@ at a time; a plan falling due while one runs is asked for again by the table at 
 a world that changed while a plan ran is certified again when it is adopted (`RoutePilot.adopt`).
 
 Threads: the asyncio loop runs receive, tick, send and heartbeat; each plan runs in its own daemon
-thread (a plan holds the GIL for at most the interpreter's switch interval, 5 ms, at a time, so the
-tick still runs between its slices). The plan's wall time is kept (`plan_wall_s`).
+thread (the interpreter switches threads every 5 ms, so the tick runs between a plan's slices; one
+long call into GEOS or NumPy that holds the GIL delays it by that call). The plan's wall time is kept
+(`plan_wall_s`).
 
 What it reads of the controller, each tick: the decision (its effect state and command), the known
 world (`Controller.world`: configured files and scenario, the fence once downloaded, a mapped
