@@ -21,6 +21,7 @@ the U's arm (swept clearance -0.001 m), the vehicle outside the model the superv
 
 from __future__ import annotations
 
+import asyncio
 import logging
 import math
 import re
@@ -31,12 +32,14 @@ from typing import Any
 import pytest
 import yaml
 
+from avoidd.files.scenario import load_scenario
 from avoidd.offline.verify import swept_clearance
 from avoidd.supervisor import Mode
 from tests.common import ROOT
 from tests.daemon.test_ground_station import CRITICAL, INFO, ground_station
 from tests.daemon.test_route_mission import CAVITY
 from tests.faults import flight, write_scenario
+from tests.loopback import base_config, fly
 from tests.swept import assert_no_collision
 
 pytestmark = pytest.mark.asyncio
@@ -153,3 +156,20 @@ async def test_the_ground_station_is_told_the_route_and_the_loiter(tmp_path: Pat
     rows = f.emulator.trajectory
     assert_no_collision(f.scenario, _path(rows))
     assert max(math.hypot(r.x_m, r.y_m) for r in rows) < 3.0 * 40.0, "it loiters near the start"
+
+
+async def test_the_route_is_planned_in_the_autopilots_fence(tmp_path: Path) -> None:
+    """``world: {fence: true}`` alone: the route is planned in the fence the daemon downloads, and arrives."""
+    sc = load_scenario(U_TRAP)
+    lim = sc.limits
+    doc = {**base_config(), "world": {"fence": True}, "mission": "route", "target": list(sc.target),
+           "vehicle": {"speed_m_s": lim.speed_m_s, "max_turn_rate_rad_s": lim.max_turn_rate_rad_s,
+                       "delay_s": lim.delay_s}}  # fmt: skip
+    f = await asyncio.wait_for(fly(U_TRAP, doc, speedup=SPEEDUP), 60.0)
+    assert f.reached and f.svc.fence is not None and f.svc.fence.download.downloads >= 1
+    route = f.svc.route
+    assert route is not None and len(route.world.obstacles) == 1
+    assert (
+        route.pilot.log[0].reason.value == "start" and route.pilot.log[0].route_length_m > 430.0
+    )  # round the U (straight: 410 m)
+    assert_no_collision(sc, _path(f.emu.trajectory))

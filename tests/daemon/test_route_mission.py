@@ -27,6 +27,7 @@ from avoidd.planner import PlannerParams
 from avoidd.planner.follower import Loiter, RouteMission
 from avoidd.supervisor.mission import PointAndGo
 from avoidd.vehicle import VehicleState
+from avoidd.world import KnownWorld
 from tests.common import ROOT
 
 U_TRAP = ROOT / "examples" / "route_u_trap.yaml"
@@ -50,19 +51,18 @@ def config(scenario: Path, **over: Any) -> Any:
     return parse_config({"mission": "route", **doc, **over}, "avoidd.yaml")
 
 
-def fly_ticks(c: Controller, route: DaemonRoute, n: int, wait: bool = True) -> list[Any]:
-    """`n` ticks from the scenario's start, flown as the headless loop flies (the state is the effect state's
-    predecessor); `wait`: each plan finishes before the next tick (what the tick does not do in the daemon)."""
+def fly_ticks(c: Controller, route: DaemonRoute, n: int, wait: bool = True, k0: int = 0) -> list[Any]:
+    """Ticks k0 .. k0 + n - 1 with the vehicle at the scenario's start; `wait`: each plan finishes before the next
+    tick (what the daemon's tick does not do)."""
     says: list[Any] = []
     state = VehicleState(0.0, 0.0, 0.0)
     tau = c.limits.step_s
-    for k in range(n):
+    for k in range(k0, k0 + n):
         t = k * tau
         c.memory, d = c.supervisor.step(c.memory, state, t)
         says += route.after_tick(t, c, TickReport(Phase.COMMANDING, d, state, 0.0))
         if wait and route.running is not None:
             route.running.thread.join()
-        state = VehicleState(*state)  # the vehicle stands still: these tests are about what is flown next
     return says
 
 
@@ -144,3 +144,19 @@ def test_a_configuration_that_does_not_choose_flies_the_scenarios_mission_or_rou
     assert parse_config({**own, "target": [500, 0]}, "a.yaml").mission == "route"
     chosen = {**doc, "world": {"scenario": str(thesis)}, "mission": "route"}
     assert parse_config(chosen, "a.yaml").mission == "route"
+
+
+def test_a_world_swapped_in_flight_is_planned_round() -> None:
+    """The fence refreshed (or the knowledge published) with the U on the straight route: replanned round it."""
+    cfg = config(U_TRAP)
+    c = Controller(cfg, KnownWorld(()), cfg.limits())  # nothing known yet: the straight line
+    route = route_for(c)
+    assert route is not None
+    fly_ticks(c, route, 2)
+    assert route.pilot.log[-1].route_length_m < 425.0
+    c.set_world(cfg.scenario.world())  # what Service._swap_world and the mapping's slot do, between ticks
+    says = fly_ticks(c, route, 40, k0=2)  # the world's replan waits for world_period_s (0.5 s) after the last
+    last = route.pilot.log[-1]
+    assert last.reason.value == "world" and last.outcome.value == "planned" and last.route_length_m > 450.0
+    assert isinstance(c.supervisor.mission, RouteMission) and c.supervisor.mission.route is route.pilot.state.route
+    assert [s.text for s in says] == [f"route {last.route_length_m:.0f} m (world)"]
