@@ -99,14 +99,12 @@ class DaemonRoute:
         d = report.decision
         before = self.pilot.mission
         self._adopt_finished()
-        if c.world is not self.world:  # a knowledge update or the fence, swapped in since the last tick
-            self.world = c.world
-            world = c.world
-        else:
-            world = None
         self._retune(now_s, c)
-        if d is not None:
+        if d is not None:  # (a blind tick keeps a changed world for the next tick with a decision)
+            world = c.world if c.world is not self.world else None  # the fence or a knowledge update, swapped in
+            self.world = c.world
             if not self.started:
+                self.pilot.known = c.world
                 lim = self.limits
                 eff = arc(d.effect_state, d.omega_cmd_rad_s, lim.step_s, lim.speed_m_s)
                 self._start(self.pilot.request_start(eff, now_s + lim.step_s, report.state))
