@@ -93,3 +93,27 @@ async def test_family_world_arrives_over_mavlink_as_headless(tmp_path: Path, nam
     print(f"{name} {vtype} seed {seed}: headless {headless.time_s:.1f} s, MAVLink {t_s:.1f} s "
           f"({'arrived' if arrived else 'NOT arrived'}), clearance {clearance:.1f} m, {plans} plans")  # fmt: skip
     assert arrived, f"headless arrives in {headless.time_s:.1f} s; over MAVLink not within {limit_s:.1f} s"
+
+
+async def test_a_u_trap_discovered_late_is_escaped_over_mavlink(tmp_path: Path) -> None:
+    """examples/route_u_trap.yaml shadow-mapped with a 100 m (2.5 r_c) sensing range: the daemon plans in the
+    optimistic world built from what was seen (docs/planner.md, P7), discovers the U late, and arrives."""
+    doc = yaml.safe_load((ROOT / "examples" / "route_u_trap.yaml").read_text())
+    doc["sensing"] = {"range_m": 100.0}
+    path = tmp_path / "mapped.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    headless = simulate(parse_scenario(copy.deepcopy(doc), str(path)))
+    assert headless.reached and not headless.collided
+    limit_s = 2.0 * headless.time_s
+    async with flight(path, speedup=8.0, mission="route", **_options("copter")) as f:
+        assert f.service.mapping is not None
+        arrived = await f.until(f.reached, limit_s)
+        t_s = f.emulator.now_s()
+        route = f.service.route
+        assert route is not None and not route.pilot.controller.exact_world  # a mapped world proves nothing
+        plans = len(route.pilot.log)
+    rows = f.emulator.trajectory
+    clearance = assert_no_collision(f.scenario, SimpleNamespace(x=[r.x_m for r in rows], y=[r.y_m for r in rows]))
+    print(f"mapped U copter: headless {headless.time_s:.1f} s, MAVLink {t_s:.1f} s, clearance {clearance:.1f} m, "
+          f"{plans} plans")  # fmt: skip
+    assert arrived, f"headless arrives in {headless.time_s:.1f} s; over MAVLink not within {limit_s:.1f} s"
