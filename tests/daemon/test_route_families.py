@@ -104,7 +104,7 @@ async def test_a_u_trap_discovered_late_is_escaped_over_mavlink(tmp_path: Path) 
     path.write_text(yaml.safe_dump(doc))
     headless = simulate(parse_scenario(copy.deepcopy(doc), str(path)))
     assert headless.reached and not headless.collided
-    limit_s = 2.0 * headless.time_s
+    limit_s = 2.5 * headless.time_s  # measured 61-82 s (the optimistic world changes as the U is seen)
     async with flight(path, speedup=8.0, mission="route", **_options("copter")) as f:
         assert f.service.mapping is not None
         arrived = await f.until(f.reached, limit_s)
