@@ -37,11 +37,14 @@ VEHICLES = {
 }
 FAMILY_RC_M, FAMILY_SPEED_M_S = 30.0, 15.0  # trapgen's multicopter
 ALL = bool(os.environ.get("AVOIDD_ALL_FAMILIES"))
+NAMES = ("u_trap", "maze", "close_target")
+# The default, lean: one world each, the copter's maze (110 s flown, 14 s of wall time) left to AVOIDD_ALL_FAMILIES.
 CASES = [
     (name, vtype, seed)
-    for vtype, names in (("copter", ("u_trap", "maze", "close_target")), ("plane", ("maze", "close_target")))
-    for name in names
+    for vtype in ("copter", "plane")
+    for name in NAMES
     for seed in (range(4) if ALL else range(1))
+    if ALL or (name, vtype) not in (("maze", "copter"), ("u_trap", "plane"))
 ]
 
 
