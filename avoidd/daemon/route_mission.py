@@ -83,6 +83,7 @@ class DaemonRoute:
         self.world = c.world
         self.limits = self.seen_limits = c.supervisor.limits
         self.seen_since_s = 0.0
+        self.configured_eps_m = c.watch.configured_m  # the margin the proofs of no route are judged at
         self.pilot = RoutePilot(self.limits, c.cfg.target, c.arrival_radius_m, c.world, mapping, params)
         self.started = False
         self.running: _Plan | None = None
@@ -148,7 +149,21 @@ class DaemonRoute:
             raise p.error
         assert p.result is not None
         self.plan_wall_s.append(p.wall_s)
-        self.pilot.adopt(p.req, p.result)
+        self.pilot.adopt(p.req, self._judged(p.req, p.result))
+
+    def _judged(self, req: PlanRequest, result: Route | NoRoute) -> Route | NoRoute:
+        """A proof of no route made with epsilon widened is no proof: it holds only until epsilon returns.
+
+        The proofs (`avoidd.planner.reach`) are made with the limits the plan had. While the conformance watch
+        has epsilon widened (the vehicle departing from the model) they prove the target out of the supervisor's
+        reach only for now: the vehicle points (flies point-and-go, the supervisor keeping it safe) rather than
+        loiters, and plans again as epsilon returns.
+        """
+        eps, eps0 = req.planner.limits.tolerance_m, self.configured_eps_m
+        if isinstance(result, NoRoute) and result.proven and eps > eps0 * (1.0 + 1e-9):
+            why = f"{result.reason} (with epsilon widened to {eps:.1f} m; configured {eps0:.1f} m)"
+            return NoRoute(why, proven=False)
+        return result
 
     def _news(self) -> list[Say]:
         """The plans adopted since the last tick: logged, and said to the ground station where they matter."""

@@ -10,6 +10,7 @@ search finds none (said: WARNING), the loiter where none exists (said: CRITICAL)
 from __future__ import annotations
 
 import logging
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -160,3 +161,16 @@ def test_a_world_swapped_in_flight_is_planned_round() -> None:
     assert last.reason.value == "world" and last.outcome.value == "planned" and last.route_length_m > 450.0
     assert isinstance(c.supervisor.mission, RouteMission) and c.supervisor.mission.route is route.pilot.state.route
     assert [s.text for s in says] == [f"route {last.route_length_m:.0f} m (world)"]
+
+
+def test_a_proof_made_with_epsilon_widened_points_instead_of_loitering(tmp_path: Path) -> None:
+    """The conformance watch widened epsilon: a proof of no route holds only until it returns, so no loiter."""
+    cfg = config(world(tmp_path, CAVITY, [500, 0]))
+    c = Controller(cfg, cfg.scenario.world(), cfg.limits())
+    route = route_for(c)  # (the service makes it before the first tick: its epsilon is the configured one)
+    assert route is not None
+    c._rebuild(replace(c.limits, tolerance_m=3.0 * c.limits.tolerance_m))  # as _apply_conformance widens it
+    says = fly_ticks(c, route, 3)
+    assert route.phase == "pointing" and isinstance(c.supervisor.mission, PointAndGo)
+    assert [(s.severity, s.text) for s in says] == [(WARNING, "no route found: point_and_go")]
+    assert "with epsilon widened to" in route.pilot.log[-1].message
