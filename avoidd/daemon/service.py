@@ -56,6 +56,7 @@ from avoidd.daemon.protocol import (
 )
 from avoidd.daemon.recording import Recorder, open_recorder
 from avoidd.daemon.reporter import Latency, Reporter, SystemdStatus
+from avoidd.daemon.route_mission import route_for
 from avoidd.daemon.sensing_tasks import sensing_for
 from avoidd.daemon.setpoints import setpoint_bytes
 from avoidd.daemon.slots import Slots
@@ -184,7 +185,7 @@ class Service:
         try:
             async with asyncio.TaskGroup() as tg:
                 tg.create_task(self._receive(), name="receive")
-                tg.create_task(self._metronome(), name="metronome")
+                tg.create_task(self.metronome.run(), name="metronome")
                 tg.create_task(self._tick(), name="tick")
                 tg.create_task(self.outbox.run(), name="send")
                 tg.create_task(self._heartbeat(), name="heartbeat")
@@ -318,10 +319,6 @@ class Service:
         self.reporter.budget(c.limits, self.cfg.failsafe.latency_budget_s)
         return c
 
-    async def _metronome(self) -> None:
-        """The rate's floor: `Metronome.run` wakes the tick on the grid d_k = d_0 + k P when none came for a period."""
-        await self.metronome.run()
-
     async def _tick(self) -> None:
         """The control tick: on each new position, and on the metronome's grid when none came for a period.
 
@@ -330,6 +327,9 @@ class Service:
         telemetry's rate.
         """
         self.controller = c = await self._make_controller()
+        # mission: route, its plans off the tick (route_mission.py); the object-level mapping gives it the optimistic
+        # world, a range sensor's knowledge is planned on as it is (conservative)
+        self.route = route = route_for(c, getattr(self.sensing, "mapping", None))
         self.reporter.start(self.clock.now_s())
         while True:
             await self.slots.tick_woken()
@@ -354,6 +354,8 @@ class Service:
                     self.outbox.flush()  # this tick's mode request first
                     if self.outbox.write(self._encode(cmd)):
                         self._sent(now, pos.rx_s if pos is not None else now)
+            for say in route.after_tick(now, c, report) if route is not None else ():  # the next tick's mission
+                self._say(say)
             for frame in self.announcer.frames(now, self.narrator.observe(now, report)):
                 self.outbox.queue(frame)
             for frame in self.announcer.values(now, report):

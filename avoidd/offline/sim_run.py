@@ -131,7 +131,7 @@ def _sim_config(  # type: ignore[no-untyped-def]
         "autopilot": {"flavour": autopilot, "type": vtype, "sysid": 1, "compid": 1},
         "world": {"scenario": str(Path(scenario_path).resolve())},
         "vehicle": "from_scenario",
-        "mission": "point_and_go",
+        "mission": sc.mission,  # the scenario's own: route by default, point_and_go where the file says (#11)
         # `avoidd --sim SCENARIO` is the request to fly it: armed from the start (docs/arming.md). A vehicle's
         # configuration keeps the default rule, armed by the ground station's command.
         "arming": {"rule": "auto"},
@@ -260,6 +260,9 @@ async def fly(
     if feed is not None:  # the daemon's range knowledge: known_obstacles.geojson, as `avoidd simulate` writes it
         result = replace(result, knowledge=feed)
         log.info("range scans over MAVLink: %s", feed.summary())
+    route = getattr(svc, "route", None)  # mission: route: the daemon's plans, as `avoidd simulate` reports them
+    if route is not None:
+        result = replace(result, mission="route", plans=route.pilot.log, routes=tuple(route.pilot.routes))
     traj_path.unlink()
     write_outputs(result, out_dir, plot=plot, title=f"{sc.name} over MAVLink ({autopilot} {vehicle_type} x{speedup:g})")
     return SimOutcome(result, out_dir, tlog_path)

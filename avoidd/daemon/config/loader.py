@@ -15,6 +15,7 @@ from typing import Any
 
 from avoidd.daemon.config.ranges import check_ranges
 from avoidd.daemon.config.reader import Reader
+from avoidd.daemon.config.route import check_route
 from avoidd.daemon.config.sections import SECTIONS
 from avoidd.daemon.config.settings import ARDUPLANE_TICK_HZ, Config
 from avoidd.daemon.config.wind import check_wind
@@ -43,12 +44,14 @@ def parse_config(
         raise r.fail("connection", "is required (for example udpin:0.0.0.0:14550)")
     cfg = Config(connection=str(doc["connection"]), source=source, **values)
     rates = doc.get("rates")
-    return _check(r, cfg, tick_given=isinstance(rates, Mapping) and "tick_hz" in rates)
+    return _check(r, cfg, tick_given=isinstance(rates, Mapping) and "tick_hz" in rates, mission_given="mission" in doc)
 
 
-def _check(r: Reader, cfg: Config, tick_given: bool = True) -> Config:
+def _check(r: Reader, cfg: Config, tick_given: bool = True, mission_given: bool = True) -> Config:
     """Cross-field rules."""
     cfg = world_obstacles(r, cfg)
+    if not mission_given:  # #11: the scenario's mission (its own default: route), or route
+        cfg = _replace(cfg, mission=cfg.scenario.mission if cfg.scenario is not None else "route")
     arduplane = cfg.autopilot.flavour is Autopilot.ARDUPILOT and cfg.autopilot.type is VehicleType.PLANE
     if arduplane and not tick_given:  # tick at the rate ArduPlane streams at its default SCHED_LOOP_RATE
         cfg = _replace(cfg, rates=_replace(cfg.rates, tick_hz=ARDUPLANE_TICK_HZ))
@@ -59,9 +62,9 @@ def _check(r: Reader, cfg: Config, tick_given: bool = True) -> Config:
         raise r.fail(key, "cannot be combined with a shadow-mapped scenario yet; write world.sensing: known")
     if cfg.vehicle is None and cfg.scenario is None:
         raise r.fail("vehicle", "is required (or give world.scenario and write vehicle: from_scenario)")
-    if cfg.mission == "point_and_go" and cfg.target is None:
+    if cfg.mission in ("point_and_go", "route") and cfg.target is None:
         if cfg.scenario is None:
-            raise r.fail("target", "is required for mission: point_and_go (or give world.scenario)")
+            raise r.fail("target", f"is required for mission: {cfg.mission} (or give world.scenario)")
         cfg = _replace(cfg, target=cfg.scenario.target)
     if cfg.setpoint.backend == "mavsdk" and cfg.autopilot.flavour is not Autopilot.PX4:
         raise r.fail("setpoint.backend", "mavsdk drives PX4 offboard; use autopilot.flavour: px4 or backend: pymavlink")
@@ -90,6 +93,7 @@ def _check(r: Reader, cfg: Config, tick_given: bool = True) -> Config:
         warning = check_ranges(cfg.world.ranges, cfg.limits(), r.fail)
         if warning is not None:
             logging.getLogger("avoidd.config").warning("%s: world.range_m: %s", cfg.source, warning)
+    check_route(cfg, r.fail)  # mission: route: a target no route can reach, proven before flight
     return cfg
 
 

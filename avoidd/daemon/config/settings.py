@@ -24,6 +24,8 @@ from avoidd.vehicle import VehicleLimits
 from avoidd.wind.model import Wind
 
 FROM_AUTOPILOT = "from_autopilot"
+# The daemon's missions: point-and-go to the target, the planner's route to it (#11), the autopilot's own.
+MISSIONS = ("point_and_go", "route", "autopilot")
 
 
 @dataclass(frozen=True)
@@ -133,7 +135,7 @@ class Config:
     autopilot: AutopilotConfig = field(default_factory=AutopilotConfig)
     own_sysid: int | None = None
     vehicle: VehicleConfig | None = None  # None: the world scenario's vehicle
-    mission: str = "point_and_go"
+    mission: str = "route"  # a file without the key: world.scenario's mission, or route (loader.py)
     arming: ArmingConfig = field(default_factory=ArmingConfig)  # who lets avoidd command (avoidd.daemon.arming)
     target: tuple[float, float] | None = None
     scenario: Scenario | None = None
