@@ -67,7 +67,9 @@ class RoutePilot:
 
         `world`: the known world (in a mapped world, the knowledge at the start); `mapping`: the shadow
         mapping whose sensor (`model`, `period_s`) the optimistic world is built from (None: plan
-        against `world` as it is, which is then the real one).
+        against `world` as it is, which is then the real one; another knowledge model, a range sensor's:
+        plan against its knowledge as it is, which is not the real world, so a proof of no route there
+        proves nothing and the controller points instead of loitering).
         """
         self.mapping: Any = mapping if hasattr(mapping, "model") else None
         self.controller = RouteController(
@@ -76,7 +78,7 @@ class RoutePilot:
             arrival_radius_m,
             params or PlannerParams(),
             rules or ReplanRules(),
-            exact_world=self.mapping is None,
+            exact_world=mapping is None,  # any knowledge model (a range sensor's too): a proof there proves nothing
         )
         self.known = world
         self.worlds = OptimisticWorlds()

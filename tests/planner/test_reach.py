@@ -116,3 +116,18 @@ def test_when_the_search_finds_nothing_point_and_go_flies_and_it_is_said(caplog:
     assert result.reached and assert_no_collision(sc, result.trajectory) > 0.0
     slot = [y for x, y in zip(result.trajectory.x, result.trajectory.y, strict=True) if -RC < x < 2 * RC]
     assert max(abs(y + RC) for y in slot) < 1.0  # straight down the slot, eps + gap / 2 from its side
+
+
+def test_a_proof_counts_only_in_the_real_world_not_in_a_knowledge_model() -> None:
+    """A proof of no route closes the flight (loitering) only where the world planned on is the real one. A range
+    sensor's knowledge holds shadows where there is no obstacle, so a route pilot given any knowledge model (one
+    without the object-level mapping's sensor, too) must point instead: its controller's worlds are not exact."""
+    from avoidd.mapping.lidar_knowledge import LidarKnowledge
+    from avoidd.planner.pilot import RoutePilot
+    from avoidd.vehicle import VehicleLimits
+
+    lim = VehicleLimits(speed_m_s=10.0, max_turn_rate_rad_s=0.5, delay_s=0.1, step_s=0.05, tolerance_m=4.5)
+    world = KnownWorld((Circle((100.0, 0.0), 10.0),))
+    assert RoutePilot(lim, (300.0, 0.0), 10.0, world).controller.exact_world
+    knowledge = object.__new__(LidarKnowledge)  # any knowledge model: its type alone says the world is not real
+    assert not RoutePilot(lim, (300.0, 0.0), 10.0, world, knowledge).controller.exact_world
