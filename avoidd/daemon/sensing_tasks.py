@@ -93,6 +93,8 @@ class ObjectSensing:
 class RangeSensing:
     """The vehicle's range scans (OBSTACLE_DISTANCE, DISTANCE_SENSOR) into the knowledge, off the tick."""
 
+    pessimistic = True  # its knowledge holds shadows where nothing may be: it proves no absence of a route
+
     def __init__(
         self, feed: RangeFeed, slots: Slots, clock: Clock, period_s: float, sysid: int, say: SayTo | None = None
     ) -> None:

@@ -26,6 +26,8 @@ from avoidd.world import KnownWorld
 class LidarKnowledge:
     """simulate's Knowledge protocol: the simulated lidar's scans, with their latency, into a RangeMapping."""
 
+    pessimistic = True  # its knowledge holds shadows where nothing may be: it proves no absence of a route
+
     def __init__(
         self,
         obstacles: tuple[Obstacle, ...],

@@ -67,9 +67,9 @@ class RoutePilot:
 
         `world`: the known world (in a mapped world, the knowledge at the start); `mapping`: the shadow
         mapping whose sensor (`model`, `period_s`) the optimistic world is built from (None: plan
-        against `world` as it is, which is then the real one; another knowledge model, a range sensor's:
-        plan against its knowledge as it is, which is not the real world, so a proof of no route there
-        proves nothing and the controller points instead of loitering).
+        against `world` as it is, which is then the real one, unless `mapping.pessimistic` says that its
+        knowledge holds more than the obstacles, as a range sensor's does: a proof of no route there proves
+        nothing and the controller points instead of loitering).
         """
         self.mapping: Any = mapping if hasattr(mapping, "model") else None
         self.controller = RouteController(
@@ -78,7 +78,9 @@ class RoutePilot:
             arrival_radius_m,
             params or PlannerParams(),
             rules or ReplanRules(),
-            exact_world=mapping is None,  # any knowledge model (a range sensor's too): a proof there proves nothing
+            # a proof of no route loiters only in worlds of real obstacles: not in the optimistic world of a shadow
+            # mapping, nor in a knowledge that says it is pessimistic (a range sensor's: shadows where nothing is)
+            exact_world=self.mapping is None and not getattr(mapping, "pessimistic", False),
         )
         self.known = world
         self.worlds = OptimisticWorlds()

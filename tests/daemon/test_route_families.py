@@ -125,7 +125,7 @@ async def test_a_u_trap_discovered_late_is_escaped_over_mavlink(tmp_path: Path) 
     assert headless.reached and not headless.collided
     limit_s = 2.5 * headless.time_s  # measured 61-82 s (the optimistic world changes as the U is seen)
     async with flight(path, speedup=8.0, mission="route", **_options("copter")) as f:
-        assert f.service.mapping is not None
+        assert getattr(f.service.sensing, "mapping", None) is not None  # the object-level shadow mapping
         arrived = await f.until(f.reached, limit_s)
         t_s = f.emulator.now_s()
         route = f.service.route

@@ -120,8 +120,8 @@ def test_when_the_search_finds_nothing_point_and_go_flies_and_it_is_said(caplog:
 
 def test_a_proof_counts_only_in_the_real_world_not_in_a_knowledge_model() -> None:
     """A proof of no route closes the flight (loitering) only where the world planned on is the real one. A range
-    sensor's knowledge holds shadows where there is no obstacle, so a route pilot given any knowledge model (one
-    without the object-level mapping's sensor, too) must point instead: its controller's worlds are not exact."""
+    sensor's knowledge holds shadows where there is no obstacle, so a route pilot given it must point instead:
+    its controller's worlds are not exact."""
     from avoidd.mapping.lidar_knowledge import LidarKnowledge
     from avoidd.planner.pilot import RoutePilot
     from avoidd.vehicle import VehicleLimits
@@ -129,5 +129,7 @@ def test_a_proof_counts_only_in_the_real_world_not_in_a_knowledge_model() -> Non
     lim = VehicleLimits(speed_m_s=10.0, max_turn_rate_rad_s=0.5, delay_s=0.1, step_s=0.05, tolerance_m=4.5)
     world = KnownWorld((Circle((100.0, 0.0), 10.0),))
     assert RoutePilot(lim, (300.0, 0.0), 10.0, world).controller.exact_world
-    knowledge = object.__new__(LidarKnowledge)  # any knowledge model: its type alone says the world is not real
+    knowledge = object.__new__(LidarKnowledge)  # its class says its knowledge is pessimistic
     assert not RoutePilot(lim, (300.0, 0.0), 10.0, world, knowledge).controller.exact_world
+    # a knowledge model of real obstacles (a world that changes, as a fence refresh does) proves what it proves
+    assert RoutePilot(lim, (300.0, 0.0), 10.0, world, object()).controller.exact_world
