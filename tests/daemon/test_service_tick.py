@@ -7,48 +7,19 @@ wake-up to the next (each wake-up optionally late), so that rates and lateness a
 from __future__ import annotations
 
 import asyncio
-import heapq
 import itertools
-from collections.abc import Callable
 
 import pytest
 
 from avoidd.daemon.config import parse_config
 from avoidd.daemon.protocol import Position
 from avoidd.daemon.service import Service, missed_periods
+from tests.daemon.clocks import JumpClock
 
 PERIOD_S = 0.02  # 50 Hz
 
 
-class VirtualClock:
-    """Time that stands still while tasks run and jumps to the earliest sleeper's wake-up, plus `lateness`."""
-
-    def __init__(self, lateness: Callable[[float], float] = lambda t: 0.0) -> None:
-        self.t = 0.0
-        self.lateness = lateness
-        self._sleepers: list[tuple[float, int, asyncio.Future[None]]] = []
-        self._seq = itertools.count()
-
-    def now_s(self) -> float:
-        return self.t
-
-    async def sleep(self, duration_s: float) -> None:
-        fut = asyncio.get_running_loop().create_future()
-        heapq.heappush(self._sleepers, (self.t + max(0.0, duration_s), next(self._seq), fut))
-        await fut
-
-    async def run_until(self, end_s: float) -> None:
-        while True:
-            for _ in range(10):  # let every task that is ready run until it sleeps again
-                await asyncio.sleep(0)
-            when, _, fut = heapq.heappop(self._sleepers)
-            if when > end_s:
-                return
-            self.t = max(self.t, when + self.lateness(when))
-            fut.set_result(None)
-
-
-def tick_service(clock: VirtualClock) -> tuple[Service, list[float]]:
+def tick_service(clock: JumpClock) -> tuple[Service, list[float]]:
     cfg = parse_config(
         {
             "connection": "udpout:127.0.0.1:9",
@@ -63,7 +34,7 @@ def tick_service(clock: VirtualClock) -> tuple[Service, list[float]]:
 
 
 async def run_ticks(
-    clock: VirtualClock,
+    clock: JumpClock,
     svc: Service,
     end_s: float,
     position_period_s: float | None = None,
@@ -108,7 +79,7 @@ async def run_ticks(
     ],
 )
 async def test_the_tick_runs_at_least_at_tick_hz(lateness_periods: float, position_hz: float | None) -> None:
-    clock = VirtualClock(lambda t: lateness_periods * PERIOD_S)
+    clock = JumpClock(lambda t: lateness_periods * PERIOD_S)
     svc, ticks = tick_service(clock)
     await run_ticks(clock, svc, 10.0, None if position_hz is None else 1.0 / position_hz)
     assert len(ticks) >= 10.0 / PERIOD_S - 2
@@ -123,7 +94,7 @@ async def test_the_tick_runs_at_least_at_tick_hz(lateness_periods: float, positi
 )
 async def test_positions_at_the_tick_rate_are_ticked_on_and_no_more(phase: float, jitter_periods: float) -> None:
     """Telemetry at the tick rate: every tick is on a new position, none is added by the metronome."""
-    clock = VirtualClock()
+    clock = JumpClock()
     svc, ticks = tick_service(clock)
     # A hair slower than the grid, as a real autopilot's clock.
     await run_ticks(clock, svc, 10.0, PERIOD_S * 1.0001, phase, jitter_periods * PERIOD_S)
@@ -144,7 +115,7 @@ async def test_a_blocked_loop_counts_the_periods_it_skipped_and_does_not_burst()
             return 3.5 * PERIOD_S
         return 0.0
 
-    clock = VirtualClock(lateness)
+    clock = JumpClock(lateness)
     svc, ticks = tick_service(clock)
     await run_ticks(clock, svc, 10.0)
     assert svc.overruns == 3
@@ -173,7 +144,7 @@ async def test_positions_just_after_a_late_metronome_are_still_ticked_on() -> No
     the metronome's tick just before the one after it arrives. Measured from that tick instead of
     between receptions, the half-period wait held off every position after it for good.
     """
-    clock = VirtualClock(lambda t: 0.3 * PERIOD_S)
+    clock = JumpClock(lambda t: 0.3 * PERIOD_S)
     svc, _ = tick_service(clock)
     at_reception: list[bool] = []
 
