@@ -12,6 +12,7 @@ from avoidd.daemon.conformance import AgeEstimator, ConformanceWatch, RateLoop
 from avoidd.daemon.engage import TABLES, Facts, Phase, next_phase
 from avoidd.daemon.service import Service, ServiceError
 from avoidd.vehicle import VehicleLimits
+from tests.daemon.clocks import StepClock
 
 LIM = VehicleLimits(10.0, 0.25, 0.1, 0.02, 4.0)
 F = Facts(
@@ -159,20 +160,6 @@ async def test_persistent_send_failure_stops_the_service_with_an_error() -> None
     assert svc.send_failures >= 2
 
 
-class FakeClock:
-    """Simulated time that jumps ahead on every sleep: long waits are instant (trio's habit)."""
-
-    def __init__(self) -> None:
-        self.t = 0.0
-
-    def now_s(self) -> float:
-        return self.t
-
-    async def sleep(self, duration_s: float) -> None:
-        self.t += max(duration_s, 1e-3)
-        await asyncio.sleep(0)
-
-
 class SilentTransport(FailingTransport):
     def send(self, data: bytes) -> None:
         pass
@@ -187,7 +174,7 @@ async def test_a_turn_limit_from_an_autopilot_that_never_answers_stops_the_servi
             "target": [100.0, 0.0],
         }
     )
-    svc = Service(cfg, clock=FakeClock(), transport=SilentTransport())
+    svc = Service(cfg, clock=StepClock(), transport=SilentTransport())
     with pytest.raises(ExceptionGroup) as eg:
         async with asyncio.timeout(10.0):  # wall time: the fake clock makes the 10 s deadline instant
             await svc.run()
