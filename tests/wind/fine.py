@@ -30,17 +30,7 @@ def air_mass_flight(
         wx, wy = wind(t)
         return u * math.cos(th) + wx, u * math.sin(th) + wy, rate(t)
 
-    t = t0
-    for _ in range(n):
-        a = f(t, heading)
-        b = f(t + h / 2, heading + h / 2 * a[2])
-        c = f(t + h / 2, heading + h / 2 * b[2])
-        d = f(t + h, heading + h * c[2])
-        x += h / 6 * (a[0] + 2 * b[0] + 2 * c[0] + d[0])
-        y += h / 6 * (a[1] + 2 * b[1] + 2 * c[1] + d[1])
-        heading += h / 6 * (a[2] + 2 * b[2] + 2 * c[2] + d[2])
-        t += h
-    return x, y, heading
+    return _rk4(f, x, y, heading, t0, h, n)
 
 
 def ground_speed(course: float, wx: float, wy: float, u: float) -> float:
@@ -68,17 +58,7 @@ def track_flight(
         v = ground_speed(chi, *wind(t), u)
         return v * math.cos(chi), v * math.sin(chi), curvature(t) * v
 
-    t = t0
-    for _ in range(n):
-        a = f(t, course)
-        b = f(t + h / 2, course + h / 2 * a[2])
-        c = f(t + h / 2, course + h / 2 * b[2])
-        d = f(t + h, course + h * c[2])
-        x += h / 6 * (a[0] + 2 * b[0] + 2 * c[0] + d[0])
-        y += h / 6 * (a[1] + 2 * b[1] + 2 * c[1] + d[1])
-        course += h / 6 * (a[2] + 2 * b[2] + 2 * c[2] + d[2])
-        t += h
-    return x, y, course
+    return _rk4(f, x, y, course, t0, h, n)
 
 
 def schedule(active: float, pending: tuple[tuple[float, float], ...]) -> Callable[[float], float]:
@@ -97,3 +77,21 @@ def schedule(active: float, pending: tuple[tuple[float, float], ...]) -> Callabl
 def breaks(t0: float, t1: float, pending: tuple[tuple[float, float], ...]) -> list[float]:
     """[t0, the effect times inside (t0, t1), t1]: integrate piece by piece so no RK step straddles a switch."""
     return [t0] + [t for t, _ in pending if t0 < t < t1] + [t1]
+
+
+def _rk4(
+    f: Callable[[float, float], tuple[float, float, float]], x: float, y: float, angle: float, t0: float, h: float,
+    n: int,
+) -> tuple[float, float, float]:  # fmt: skip
+    """n classical Runge-Kutta steps of h of (x, y, angle)' = f(t, angle), from t0."""
+    t = t0
+    for _ in range(n):
+        a = f(t, angle)
+        b = f(t + h / 2, angle + h / 2 * a[2])
+        c = f(t + h / 2, angle + h / 2 * b[2])
+        d = f(t + h, angle + h * c[2])
+        x += h / 6 * (a[0] + 2 * b[0] + 2 * c[0] + d[0])
+        y += h / 6 * (a[1] + 2 * b[1] + 2 * c[1] + d[1])
+        angle += h / 6 * (a[2] + 2 * b[2] + 2 * c[2] + d[2])
+        t += h
+    return x, y, angle
