@@ -33,14 +33,13 @@ from avoidd.files.scenario import Scenario
 from avoidd.mapping.sensor import SensorModel
 from avoidd.sensing.lidar import LidarModel, simulated_scan
 from avoidd.sensing.pose import Pose, PoseHistory
-from avoidd.sensing.scan import RangeScan
+from avoidd.sensing.scan import MAVLINK_MAX_RANGE_M, RangeScan
 from avoidd.sensing.source import Beam
 from avoidd.vehicle import VehicleState
 
 LIDAR_COMPONENT = mavlink.MAV_COMP_ID_PERIPHERAL  # 158
 FORMATS = ("obstacle_distance", "distance_sensor")
 UINT16_MAX = 65535
-MAX_RANGE_M = (UINT16_MAX - 2) / 100.0  # max_distance + 1 must stay below UINT16_MAX (no information)
 DS_FIRST_ID = 10  # ArduPilot's proximity sectors: DISTANCE_SENSOR id 10 .. 17
 
 
@@ -64,11 +63,11 @@ def lidar_of(scenario: Scenario, fmt: str) -> LidarModel:
         return replace(base, sectors=8, beam=Beam.RAY, clock_offset_s=0.0)
     if base.sectors > 72:
         raise InputError("--lidar", f"sensing.sectors: OBSTACLE_DISTANCE carries at most 72, got {base.sectors}")
-    if base.range_m > MAX_RANGE_M:  # max_distance and max_distance + 1 ("nothing within range") are uint16 cm
+    if base.range_m > MAVLINK_MAX_RANGE_M:  # max_distance and max_distance + 1 ("nothing within range") are uint16 cm
         raise InputError(
             "--lidar",
             f"{scenario.source}: sensing.range_m: {base.range_m:g} m is beyond what OBSTACLE_DISTANCE and "
-            f"DISTANCE_SENSOR carry (centimetres in 16 bits: at most {MAX_RANGE_M:g} m)",
+            f"DISTANCE_SENSOR carry (centimetres in 16 bits: at most {MAVLINK_MAX_RANGE_M:g} m)",
         )
     return replace(base, clock_offset_s=0.0)
 

@@ -49,6 +49,7 @@ from avoidd.files.tlog import TlogWriter
 from avoidd.offline.outputs import write_outputs
 from avoidd.offline.sim_result import read_emulator_trajectory, sim_result
 from avoidd.offline.simulate import SimulationResult
+from avoidd.sensing import MAVLINK_MAX_RANGE_M
 from avoidd.supervisor import Mode
 
 log = logging.getLogger("avoidd.sim")
@@ -118,7 +119,6 @@ class SimOutcome:
 # sim-bridge's default origin (PX4 SITL's home, Zurich), given to both sides explicitly.
 SIM_ORIGIN = (47.397742, 8.545594, 488.0)
 TERMINATE_GRACE_S = 10.0  # wall seconds the emulator gets to write its trajectory after SIGTERM
-MAVLINK_MAX_RANGE_M = 655.33  # OBSTACLE_DISTANCE's max_distance + 1 ("nothing within range") below UINT16_MAX cm
 STARTUP_SLACK_S = 10.0  # scenario seconds past max_time_s before giving up on an emulator that never spoke
 
 

@@ -17,13 +17,14 @@ from avoidd.sensing.claims import ScanClaims, ScanOutline, claims_of, sensor_pos
 from avoidd.sensing.guarantee import CELLS_PER_RANGE, default_cell_m, required_range_m
 from avoidd.sensing.lidar import LidarModel, sector_minima, simulated_scan
 from avoidd.sensing.pose import CLOCK_WINDOW, ClockMap, Pose, PoseHistory, interpolate
-from avoidd.sensing.scan import MAX_SECTORS, RangeScan, ScanError, ScanFrame, uniform_scan
+from avoidd.sensing.scan import MAVLINK_MAX_RANGE_M, MAX_SECTORS, RangeScan, ScanError, ScanFrame, uniform_scan
 from avoidd.sensing.source import DENSE_LIDAR, Beam, SourceModel
 
 __all__ = [
     "CELLS_PER_RANGE",
     "CLOCK_WINDOW",
     "DENSE_LIDAR",
+    "MAVLINK_MAX_RANGE_M",
     "MAX_SECTORS",
     "Beam",
     "ClockMap",

@@ -31,6 +31,9 @@ import numpy as np
 from avoidd.errors import InputError
 
 MAX_SECTORS = 3600  # a 0.1 degree lidar; OBSTACLE_DISTANCE carries 72
+# The farthest range OBSTACLE_DISTANCE and DISTANCE_SENSOR carry: centimetres in 16 bits, with max_distance + 1
+# ("nothing within range") still below UINT16_MAX ("no information").
+MAVLINK_MAX_RANGE_M = (65535 - 2) / 100.0
 MIN_WIDTH_RAD = 1e-5  # narrower sectors are an absurd increment (5.7e-4 degrees)
 OVERLAP_TOLERANCE_RAD = 1e-6  # adjacent sectors may overlap by rounding, no more
 
