@@ -11,27 +11,33 @@ only once the daemon has read the autopilot's parameters.
 
 from __future__ import annotations
 
-import logging
-from collections.abc import Sequence
+import functools
+from collections.abc import Callable, Sequence
 
 from avoidd.errors import InputError
 from avoidd.guarantees import check_world
 from avoidd.vehicle import VehicleLimits
 from avoidd.world import KnownWorld
 
-log = logging.getLogger("avoidd.fence")
-
 __all__ = ["fence_problem"]
 
 
 def fence_problem(
-    world: KnownWorld, base_count: int, names: Sequence[str], lim: VehicleLimits, target: Sequence[float] | None
+    world: KnownWorld,
+    base_count: int,
+    names: Callable[[], Sequence[str]],
+    lim: VehicleLimits,
+    target: Sequence[float] | None,
 ) -> str | None:
     """Why the world with the fence's zones (those after the first `base_count` obstacles) voids the guarantee, or
-    None. `names` name the base obstacles (their file and place); the fence's are `fence zone k`."""
+    None. `names()` names the base obstacles (their file and place), asked for only when a message needs them (a
+    world file may hold 200,000); the fence's are `fence zone k`."""
+    base_names = functools.cache(names)
 
     def name(i: int) -> str:
-        return names[i] if i < min(base_count, len(names)) else f"the autopilot's fence zone {i - base_count}"
+        if i < base_count and i < len(base_names()):
+            return base_names()[i]
+        return f"the autopilot's fence zone {i - base_count}"
 
     try:
         check_world(world.obstacles, lim, target=target, name=name, world=world)

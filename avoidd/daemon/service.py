@@ -279,7 +279,7 @@ class Service:
         if (self.fence is None and not (from_autopilot and self.world.obstacles)) or self.sensing is not None:
             return
         base = len(self.fence.base) if self.fence is not None else len(self.world.obstacles)
-        why = fence_problem(self.world, base, obstacle_names(self.cfg), c.limits, self.cfg.target)
+        why = fence_problem(self.world, base, lambda: obstacle_names(self.cfg), c.limits, self.cfg.target)
         if why != c.refusals.external.get("fence"):
             if why is not None:
                 log.error("%s: not engaging while it does", why)
