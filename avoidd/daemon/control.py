@@ -259,9 +259,9 @@ class Controller:
             self.pilot_override = True  # observed with the link up: the pilot (or the autopilot) chose another mode
         if guided:
             self.pilot_override = False
+        if self.wind is not None:  # wind: no maneuver feasible in it, or no wind known, is a reason not to engage
+            self.refusals.block("wind", f"wind: {self.wind.refusal}" if self.wind.refusal else None)
         blockers = self.refusals.now(tel.arrivals, self.delivery_lag_s, self.limits, self.watch, fs)
-        if self._wind_refuses():  # wind: no maneuver feasible in it, or no wind known
-            blockers += (f"wind: {self.wind.refusal}",)  # type: ignore[union-attr]
         facts = Facts(
             heartbeat_fresh=hb_fresh,
             telemetry_fresh=fresh,
