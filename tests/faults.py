@@ -293,8 +293,7 @@ async def flight(
         if link != "udp":
             config = {"connection": f"tcp:127.0.0.1:{port}", **config}
         cfg = daemon_config(scenario_path, port, autopilot={"flavour": autopilot, "type": vehicle_type}, **config)
-        eta = fixed_wing(cfg).turn_efficiency
-        audit = Audit(Autopilot(autopilot), VehicleType(vehicle_type), cfg.vehicle_config().speed_m_s, eta)
+        audit = audit_for(cfg, cfg.vehicle_config().speed_m_s)
         svc = Service(cfg, clock=clock, tap=audit)
         daemon = asyncio.create_task(svc.run(), name="daemon")
         try:
@@ -306,6 +305,12 @@ async def flight(
             if proxy is not None:
                 proxy.close()
         assert_within_turn_limit(svc, audit)
+
+
+def audit_for(cfg: Config, speed_m_s: float) -> Audit:
+    """The tap that reads every setpoint as the autopilot flies it (a plane's bank at its turn efficiency)."""
+    ap = cfg.autopilot
+    return Audit(ap.flavour, ap.type, speed_m_s, fixed_wing(cfg).turn_efficiency)
 
 
 def assert_within_turn_limit(svc: Service, audit: Audit) -> None:

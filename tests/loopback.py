@@ -23,11 +23,10 @@ from typing import Any
 from avoidd.daemon.config import parse_config
 from avoidd.daemon.control import TickReport
 from avoidd.daemon.service import Service
-from avoidd.daemon.setpoints import fixed_wing
 from avoidd.files.scenario import load_scenario
 from avoidd.supervisor import Mode
 from sim_bridge import DEFAULT_ORIGIN, Emulator, ScaledClock
-from tests.faults import Audit, assert_within_turn_limit
+from tests.faults import Audit, assert_within_turn_limit, audit_for
 
 SMALL = """
 name: one_circle_ahead
@@ -98,13 +97,13 @@ async def fly(
         async with emu.running("udpin:127.0.0.1:0"):
             _, port = await emu.wait_ready()
             cfg = parse_config({**config, "connection": f"udpout:127.0.0.1:{port}"}, "<test>", scenario_path.parent)
-            audit = _audit(cfg, sc.limits.speed_m_s)  # every setpoint's turn rate, checked against omega_max
+            audit = audit_for(cfg, sc.limits.speed_m_s)  # every setpoint's turn rate, checked against omega_max
             flight = Flight(emu, Service(cfg, clock=clock, transport=transport, tap=audit), audit=audit)
             daemon = asyncio.create_task(flight.svc.run())
             return await _until_done(flight, daemon, sc, clock, max_s, during)
     # The daemon listens; the emulator connects once it knows the port.
     cfg = parse_config({**config, "connection": f"{link}:127.0.0.1:0"}, "<test>", scenario_path.parent)
-    audit = _audit(cfg, sc.limits.speed_m_s)
+    audit = audit_for(cfg, sc.limits.speed_m_s)
     flight = Flight(emu, Service(cfg, clock=clock, transport=transport, tap=audit), audit=audit)
     daemon = asyncio.create_task(flight.svc.run())
     try:
@@ -117,12 +116,6 @@ async def fly(
     port = flight.svc.transport.local_address[1]
     async with emu.running(f"{'udpout' if link == 'udpin' else 'tcp'}:127.0.0.1:{port}"):
         return await _until_done(flight, daemon, sc, clock, max_s, during)
-
-
-def _audit(cfg: Any, speed_m_s: float) -> Audit:
-    """The tap that reads every setpoint as the autopilot flies it (a plane's bank at its turn efficiency)."""
-    ap = cfg.autopilot
-    return Audit(ap.flavour, ap.type, speed_m_s, fixed_wing(cfg).turn_efficiency)
 
 
 async def _until_done(
