@@ -80,7 +80,9 @@ def _path(rows: Any) -> SimpleNamespace:
     return SimpleNamespace(x=[r.x_m for r in rows], y=[r.y_m for r in rows])
 
 
-async def _fly(world: Path, vtype: str, mission: str, limit_s: float) -> tuple[Any, bool, float, float]:
+async def _fly(
+    world: Path, vtype: str, mission: str, limit_s: float, speedup: float = SPEEDUP
+) -> tuple[Any, bool, float, float]:
     """(flight, arrived, the emulator's time at the end, the avoid share); `f.eps` is epsilon at each tick."""
     modes: list[Mode] = []
     eps: list[tuple[float, float]] = []
@@ -90,7 +92,7 @@ async def _fly(world: Path, vtype: str, mission: str, limit_s: float) -> tuple[A
         if r.decision is not None:
             modes.append(r.decision.mode)
 
-    async with flight(world, speedup=SPEEDUP, mission=mission, **_options(vtype)) as f:
+    async with flight(world, speedup=speedup, mission=mission, **_options(vtype)) as f:
         assert f.emulator.realism.value == "ardupilot"
         f.service.on_tick = on_tick
         f.eps = eps  # type: ignore[attr-defined]
@@ -106,7 +108,9 @@ async def test_the_route_mission_arrives_through_the_u_trap(
     tmp_path: Path, vtype: str, caplog: pytest.LogCaptureFixture
 ) -> None:
     caplog.set_level(logging.INFO, logger="avoidd.route")
-    f, arrived, t_s, share = await _fly(_world(tmp_path, vtype), vtype, "route", ARRIVES_S[vtype])
+    # at x4: this flight also checks that eps stays put while the copter accelerates from hover, and at x8 the
+    # loop's wall latency, counted eight times, once read as a departure on a loaded machine (eps 7.5 -> 16.3 m)
+    f, arrived, t_s, share = await _fly(_world(tmp_path, vtype), vtype, "route", ARRIVES_S[vtype], speedup=4.0)
     assert arrived, f"{vtype}: not arrived within {ARRIVES_S[vtype]} s"
     clearance = assert_no_collision(f.scenario, _path(f.emulator.trajectory))
     route = f.service.route
