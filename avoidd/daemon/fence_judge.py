@@ -12,14 +12,19 @@ only once the daemon has read the autopilot's parameters.
 from __future__ import annotations
 
 import functools
+import logging
 from collections.abc import Callable, Sequence
+from typing import Any
 
+from avoidd.daemon.refusals import Refusals
 from avoidd.errors import InputError
 from avoidd.guarantees import check_world
 from avoidd.vehicle import VehicleLimits
 from avoidd.world import KnownWorld
 
-__all__ = ["fence_problem"]
+__all__ = ["fence_problem", "judged_here", "set_verdict"]
+
+log = logging.getLogger("avoidd.service")
 
 
 def fence_problem(
@@ -44,3 +49,20 @@ def fence_problem(
     except InputError as e:
         return f"the {'fence' if base_count < len(world.obstacles) else 'world'} voids the guarantee: {e}"
     return None
+
+
+def judged_here(cfg: Any, fence: bool, world: KnownWorld, sensing: bool) -> bool:
+    """Whether the daemon judges its world in flight: the fence's (world.fence), or, with omega_max from the
+    autopilot, the configured world's (r_c is known only then); a sensed world is not (its knowledge is no file)."""
+    from_autopilot = cfg.vehicle_config().max_turn_rate_rad_s is None
+    return (fence or (from_autopilot and bool(world.obstacles))) and not sensing
+
+
+def set_verdict(refusals: Refusals, why: str | None) -> None:
+    """Do not engage while `why` (a fence_problem) holds; logged when it changes."""
+    if why != refusals.external.get("fence"):
+        if why is not None:
+            log.error("%s: not engaging while it does", why)
+        else:
+            log.info("the fence keeps the guarantee's separation again")
+    refusals.block("fence", why)

@@ -36,7 +36,8 @@ from avoidd.daemon.config import Config
 from avoidd.daemon.control import Command, Controller, Telemetry, TickReport
 from avoidd.daemon.errors import ServiceError
 from avoidd.daemon.fence import FenceWatch, index_cell_m, world_with
-from avoidd.daemon.fence_judge import fence_problem
+from avoidd.daemon.fence_judge import fence_problem, judged_here, set_verdict
+from avoidd.daemon.fence_swap import FenceSwap
 from avoidd.daemon.guarantee_checks import obstacle_names
 from avoidd.daemon.heartbeat import Heartbeats
 from avoidd.daemon.link_guard import LinkGuard
@@ -64,7 +65,7 @@ from avoidd.daemon.transport import Transport, open_transport, use_guard
 from avoidd.daemon.tuning import MAV_CMD_SET_MESSAGE_INTERVAL, Tuning
 from avoidd.files.signing import signing_timestamp
 from avoidd.frames import GeoOrigin
-from avoidd.geometry.obstacles import Obstacle
+from avoidd.vehicle import VehicleLimits
 from avoidd.world import KnownWorld
 
 __all__ = ["Latency", "Service", "ServiceError", "Tap", "TELEMETRY_LOCK_SLACK", "missed_periods", "run_service"]
@@ -113,6 +114,8 @@ class Service:
         self.last_report: TickReport | None = None
         self.world = cfg.scenario.world() if cfg.scenario is not None else KnownWorld(())
         self.world = world_with(cfg, self.world, cfg.world.obstacles)  # + the configured world files
+        # the fence's worlds, built and judged off the loop (fence_swap), installed between two ticks
+        self.fence_swap = FenceSwap(self._cell_m, self._limits_now, self._fence_verdict, self._install_world)
         self.fence = (
             FenceWatch(
                 self.conn,
@@ -120,7 +123,7 @@ class Service:
                 self.world.obstacles,
                 cfg.world.fence_refresh_s,
                 send=self.outbox.queue,
-                swap=self._swap_world,
+                swap=self.fence_swap.request,
             )
             if cfg.world.fence
             else None
@@ -191,6 +194,7 @@ class Service:
                 tg.create_task(self._heartbeat(), name="heartbeat")
                 if self.fence is not None:
                     tg.create_task(self.fence.run(), name="fence")
+                    tg.create_task(self.fence_swap.run(), name="fence swap")
                 if self.sensing is not None:
                     tg.create_task(self.sensing.run(self.telemetry), name="mapping")
                 if self.backend is not None:
@@ -264,33 +268,34 @@ class Service:
         for frame in self.announcer.frames(self.clock.now_s(), [s]):
             self.outbox.queue(frame)
 
-    def _swap_world(self, obstacles: tuple[Obstacle, ...]) -> None:
-        """The supervisor's world replaced by the fence's, between two ticks (this runs in the receive task)."""
-        cell_m = self.world.cell_m if self.world.obstacles else index_cell_m(self.cfg)
-        self.world = world = KnownWorld(obstacles, cell_m=cell_m)
-        if self.controller is not None:
-            self.controller.set_world(world)
-            self._judge_fence(self.controller)
+    def _cell_m(self) -> float:
+        return self.world.cell_m if self.world.obstacles else index_cell_m(self.cfg)
 
-    def _judge_fence(self, c: Controller) -> None:
-        """Do not engage while the fence and the rest of the world void theorem 3 or hold the target (and, with
-        omega_max from the autopilot, the configured world, which the loader could not check without r_c)."""
-        from_autopilot = self.cfg.vehicle_config().max_turn_rate_rad_s is None
-        if (self.fence is None and not (from_autopilot and self.world.obstacles)) or self.sensing is not None:
-            return
-        base = len(self.fence.base) if self.fence is not None else len(self.world.obstacles)
-        why = fence_problem(self.world, base, lambda: obstacle_names(self.cfg), c.limits, self.cfg.target)
-        if why != c.refusals.external.get("fence"):
-            if why is not None:
-                log.error("%s: not engaging while it does", why)
-            else:
-                log.info("the fence keeps the guarantee's separation again")
-        c.refusals.block("fence", why)
+    def _limits_now(self) -> VehicleLimits | None:
+        return self.controller.limits if self.controller is not None else None
+
+    def _install_world(self, world: KnownWorld, lim: VehicleLimits | None, why: str | None) -> None:
+        """The fence's new world in place of the supervisor's (on the loop, between two ticks), with its verdict."""
+        self.world = world
+        c = self.controller
+        if c is not None:
+            c.set_world(world)
+            if lim is not None and self._judged():
+                set_verdict(c.refusals, why)
+
+    def _judged(self) -> bool:
+        return judged_here(self.cfg, self.fence is not None, self.world, self.sensing is not None)
+
+    def _fence_verdict(self, world: KnownWorld, lim: VehicleLimits) -> str | None:
+        """Why `world` voids theorem 3 or holds the target (pure: it runs in fence_swap's worker thread)."""
+        base = len(self.fence.base) if self.fence is not None else len(world.obstacles)
+        return fence_problem(world, base, lambda: obstacle_names(self.cfg), lim, self.cfg.target)
 
     async def _make_controller(self) -> Controller:
         """The controller, once the turn-rate limit is known (from the configuration or the autopilot)."""
         if self.fence is not None:
             await self.fence.wait_first()  # never fly without the autopilot's fence
+            await self.fence_swap.settled()
         if self.backend is not None:  # never engage before the setpoint link is up
             await self.backend.connected.wait()
         v = self.cfg.vehicle_config()
@@ -313,9 +318,12 @@ class Service:
         world = self.world
         if self.sensing is not None:  # the first knowledge (Obst_0): the first position's, or the first scan's
             world = await self.sensing.initial_world(self.telemetry, limits)
-        c = Controller(self.cfg, world, limits)
+        self.controller = c = Controller(self.cfg, world, limits)  # a fence swap from now on installs into it
         self.tuning.apply(c)
-        self._judge_fence(c)
+        if self._judged():
+            why = await asyncio.to_thread(self._fence_verdict, world, c.limits)
+            if c.world is world:  # else a newer fence was installed, and judged, meanwhile
+                set_verdict(c.refusals, why)
         self.reporter.budget(c.limits, self.cfg.failsafe.latency_budget_s)
         return c
 

@@ -133,7 +133,8 @@ async def test_daemon_downloads_the_emulators_fence_and_avoids_it(tmp_path: Path
     assert_no_collision(sc, SimpleNamespace(x=[r.x_m for r in rows], y=[r.y_m for r in rows]))
 
 
-def test_a_changed_fence_is_swapped_into_the_running_supervisor() -> None:
+@pytest.mark.asyncio
+async def test_a_changed_fence_is_swapped_into_the_running_supervisor() -> None:
     from avoidd.daemon.control import Controller
     from avoidd.daemon.service import Service
 
@@ -146,25 +147,30 @@ def test_a_changed_fence_is_swapped_into_the_running_supervisor() -> None:
     svc.controller = c = Controller(svc.cfg, svc.world, svc.cfg.limits())
     c.memory = c.memory._replace(hood_center=(1.0, 2.0))  # a cached neighbourhood of the old world
 
-    def download(t: float, items: list[MissionItem]) -> None:
+    swapper = asyncio.create_task(svc.fence_swap.run())  # the service's "fence swap" task: built off the loop
+
+    async def download(t: float, items: list[MissionItem]) -> None:
         fw.download.poll(t)
         fw.on_event(MissionCount(len(items), MISSION_TYPE_FENCE), t)
         for it in items:
             fw.on_event(it, t)
+        await svc.fence_swap.settled()
 
-    download(0.0, [item(0, CIRCLE_EXCLUSION, 20.0, 200.0, 0.0)])
+    await download(0.0, [item(0, CIRCLE_EXCLUSION, 20.0, 200.0, 0.0)])
     assert len(c.supervisor.world.obstacles) == 1 and c.memory.hood_center is None
     assert c.world is c.supervisor.world is svc.world
     c.memory = c.memory._replace(hood_center=(1.0, 2.0))
-    download(30.0, [item(0, CIRCLE_EXCLUSION, 20.0, 200.0, 0.0)])  # the same fence: nothing swapped
+    await download(30.0, [item(0, CIRCLE_EXCLUSION, 20.0, 200.0, 0.0)])  # the same fence: nothing swapped
     assert c.memory.hood_center == (1.0, 2.0)
-    download(60.0, [item(0, CIRCLE_EXCLUSION, 20.0, 200.0, 0.0), item(1, CIRCLE_EXCLUSION, 20.0, 400.0, 0.0)])
+    await download(60.0, [item(0, CIRCLE_EXCLUSION, 20.0, 200.0, 0.0), item(1, CIRCLE_EXCLUSION, 20.0, 400.0, 0.0)])
     assert len(c.supervisor.world.obstacles) == 2 and c.memory.hood_center is None
-    download(90.0, [item(0, 16, 0.0, 0.0, 0.0)])  # a fence we cannot read: the one before stays
+    await download(90.0, [item(0, 16, 0.0, 0.0, 0.0)])  # a fence we cannot read: the one before stays
     assert len(c.supervisor.world.obstacles) == 2
+    swapper.cancel()
 
 
-def test_a_fence_that_voids_the_guarantee_is_flown_but_not_engaged_on(caplog: pytest.LogCaptureFixture) -> None:
+@pytest.mark.asyncio
+async def test_a_fence_that_voids_the_guarantee_is_flown_but_not_engaged_on(caplog: pytest.LogCaptureFixture) -> None:
     """The fence is checked like every other world (theorem 3's separation, the target free): two zones closer
     than 2 (r_c + eps), or the target in a zone, and the daemon refuses to engage, says why, and engages again
     once a refreshed fence keeps the guarantee. The zones are flown whatever (they are what not to enter)."""
@@ -179,20 +185,67 @@ def test_a_fence_that_voids_the_guarantee_is_flown_but_not_engaged_on(caplog: py
     assert fw is not None
     svc.controller = c = Controller(svc.cfg, svc.world, svc.cfg.limits())  # r_c 20 m, eps 3.5 m: 47 m apart
 
-    def download(t: float, items: list[MissionItem]) -> None:
+    swapper = asyncio.create_task(svc.fence_swap.run())  # the service's "fence swap" task: built off the loop
+
+    async def download(t: float, items: list[MissionItem]) -> None:
         fw.download.poll(t)
         fw.on_event(MissionCount(len(items), MISSION_TYPE_FENCE), t)
         for it in items:
             fw.on_event(it, t)
+        await svc.fence_swap.settled()
 
     with caplog.at_level("INFO", logger="avoidd.service"):
-        download(0.0, [item(0, CIRCLE_EXCLUSION, 20.0, 200.0, 0.0), item(1, CIRCLE_EXCLUSION, 20.0, 250.0, 0.0)])
+        await download(0.0, [item(0, CIRCLE_EXCLUSION, 20.0, 200.0, 0.0), item(1, CIRCLE_EXCLUSION, 20.0, 250.0, 0.0)])
     why = c.refusals.external.get("fence")
     assert why is not None and "the fence voids the guarantee" in why and "fence zone" in why
     assert len(c.supervisor.world.obstacles) == 2  # flown all the same
     assert any(r.levelname == "ERROR" and "not engaging" in r.getMessage() for r in caplog.records)
-    download(30.0, [item(0, CIRCLE_EXCLUSION, 20.0, 200.0, 0.0), item(1, CIRCLE_EXCLUSION, 20.0, 400.0, 0.0)])
+    await download(30.0, [item(0, CIRCLE_EXCLUSION, 20.0, 200.0, 0.0), item(1, CIRCLE_EXCLUSION, 20.0, 400.0, 0.0)])
     assert "fence" not in c.refusals.external  # far enough apart: it may engage again
-    download(60.0, [item(0, CIRCLE_EXCLUSION, 30.0, 500.0, 0.0)])  # the target inside a zone
+    await download(60.0, [item(0, CIRCLE_EXCLUSION, 30.0, 500.0, 0.0)])  # the target inside a zone
     why = c.refusals.external.get("fence")
     assert why is not None and "target" in why
+    swapper.cancel()
+
+
+@pytest.mark.asyncio
+async def test_a_large_world_is_built_and_judged_off_the_loop_and_the_newest_fence_wins() -> None:
+    """Beside a large world a changed fence is a new spatial index and theorem 3's check of it (about a second at
+    200,000 zones): built in a worker thread, so the loop (the tick) keeps running meanwhile; the newest fence asked
+    for is the one installed, the one it replaced before its build began is never built."""
+    from avoidd.daemon.fence_judge import fence_problem
+    from avoidd.daemon.fence_swap import FenceSwap
+    from avoidd.geometry.obstacles import Circle
+    from avoidd.vehicle import VehicleLimits
+
+    # r_c 20 m, eps 3 m: theorem 3 asks 46 m between zones
+    lim = VehicleLimits(speed_m_s=10.0, max_turn_rate_rad_s=0.5, delay_s=0.1, step_s=0.05, tolerance_m=3.0)
+    base = tuple(Circle((100.0 * (i % 200), 100.0 * (i // 200)), 10.0) for i in range(40_000))
+    installed: list[tuple[int, str | None]] = []
+    swap = FenceSwap(
+        lambda: 200.0,
+        lambda: lim,
+        lambda w, limits: fence_problem(w, len(base), lambda: [], limits, None),
+        lambda w, limits, why: installed.append((len(w.obstacles), why)),
+    )
+    task = asyncio.create_task(swap.run())
+    beats = 0
+
+    async def tick() -> None:
+        nonlocal beats
+        while True:
+            await asyncio.sleep(0.001)
+            beats += 1
+
+    ticker = asyncio.create_task(tick())
+    await asyncio.sleep(0.01)
+    swap.request(base + (Circle((50.0, -500.0), 10.0),))
+    swap.request(base + (Circle((50.0, -500.0), 10.0), Circle((50.0, -520.0), 10.0)))  # 20 m apart: voids it
+    before = beats
+    await swap.settled()
+    during = beats - before
+    ticker.cancel()
+    task.cancel()
+    assert installed == [(len(base) + 2, installed[0][1])] and installed[0][1] is not None
+    assert "fence zone" in installed[0][1]
+    assert during >= 5, f"the loop ran {during} times while the world was built"
