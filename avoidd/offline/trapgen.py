@@ -2,7 +2,7 @@
 
 Every family builds scenario documents (as `worldgen` does) that satisfy the thesis' assumptions
 (theorem 3's separation, viable start maneuvers, the target clear of every obstacle), for the
-vehicles of `worldgen.VEHICLES`:
+vehicles of `worldgen.VEHICLES` or any other `VehicleLimits` (every length in r_c and eps of the vehicle given):
 
 * ``u_trap``: a U whose opening faces the vehicle, across the track, the target behind it (where
   point-and-go and the supervisor fly figure-eights for ever);
@@ -14,6 +14,8 @@ vehicles of `worldgen.VEHICLES`:
   seen only from inside or near its mouth.
 
 `family(name, seed, vehicle)` returns (document, scenario); the same seed gives the same world.
+`family(name, seed, label, limits=...)` draws it for other limits (a flown vehicle's own r_c and eps), `label`
+naming them in the seed and the world's name.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from collections.abc import Callable
 from avoidd.errors import ScenarioError
 from avoidd.files.scenario import Scenario, parse_scenario
 from avoidd.offline.worldgen import VEHICLES
+from avoidd.vehicle import VehicleLimits
 
 FAMILIES = ("u_trap", "maze", "close_target", "passage", "mapped_u")
 Point = tuple[float, float]
@@ -39,8 +42,9 @@ def _box(x0: float, y0: float, x1: float, y1: float) -> list[Point]:
     return [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
 
 
-def _doc(vehicle: str, name: str, start: list[float], target: Point, obstacles: list[dict], time_rc: float) -> dict:
-    lim = VEHICLES[vehicle]
+def _doc(
+    lim: VehicleLimits, name: str, start: list[float], target: Point, obstacles: list[dict], time_rc: float
+) -> dict:
     rc = lim.turn_radius_m
     return {
         "name": name,
@@ -67,8 +71,8 @@ def u_polygon(width: float, depth: float, wall: float) -> list[Point]:
     return outer + [(0.0, w), (depth, w), (depth, -w), (0.0, -w)]
 
 
-def u_trap(rng: random.Random, vehicle: str) -> dict:
-    rc = VEHICLES[vehicle].turn_radius_m
+def u_trap(rng: random.Random, lim: VehicleLimits) -> dict:
+    rc = lim.turn_radius_m
     width, depth, wall = rng.uniform(2.6, 4.0) * rc, rng.uniform(1.5, 3.5) * rc, rng.uniform(0.3, 0.8) * rc
     gap, behind = rng.uniform(3.0, 6.0) * rc, rng.uniform(2.0, 4.0) * rc
     tilt, offset = rng.uniform(-0.3, 0.3), rng.uniform(-0.25, 0.25) * width
@@ -76,11 +80,10 @@ def u_trap(rng: random.Random, vehicle: str) -> dict:
     back = gap + (depth + wall) * math.cos(tilt)
     target = (back + behind, offset + rng.uniform(-0.5, 0.5) * rc)
     heading = math.atan2(target[1], target[0]) + rng.uniform(-0.15, 0.15)
-    return _doc(vehicle, "u_trap", [0.0, 0.0, heading], target, [{"type": "polygon", "points": u}], 80.0)
+    return _doc(lim, "u_trap", [0.0, 0.0, heading], target, [{"type": "polygon", "points": u}], 80.0)
 
 
-def maze(rng: random.Random, vehicle: str) -> dict:
-    lim = VEHICLES[vehicle]
+def maze(rng: random.Random, lim: VehicleLimits) -> dict:
     rc, sep = lim.turn_radius_m, 2.0 * (lim.turn_radius_m + lim.tolerance_m)
     x = rng.uniform(3.0, 5.0) * rc
     side = rng.choice((-1.0, 1.0))
@@ -93,11 +96,10 @@ def maze(rng: random.Random, vehicle: str) -> dict:
         side = -side
     target = (x + rng.uniform(1.5, 3.0) * rc, rng.uniform(-1.0, 1.0) * rc)
     heading = math.atan2(target[1], target[0]) + rng.uniform(-0.3, 0.3)
-    return _doc(vehicle, "maze", [0.0, 0.0, heading], target, obstacles, 80.0)
+    return _doc(lim, "maze", [0.0, 0.0, heading], target, obstacles, 80.0)
 
 
-def close_target(rng: random.Random, vehicle: str) -> dict:
-    lim = VEHICLES[vehicle]
+def close_target(rng: random.Random, lim: VehicleLimits) -> dict:
     rc, eps = lim.turn_radius_m, lim.tolerance_m
     a = rng.uniform(0.5, 1.5) * rc
     cx = rng.uniform(5.0, 8.0) * rc
@@ -118,11 +120,10 @@ def close_target(rng: random.Random, vehicle: str) -> dict:
         target = (cx + x0 + f * (x1 - x0) + clear * nx, y0 + f * (y1 - y0) + clear * ny)
         obstacle = {"type": "polygon", "points": [[cx + x, y] for x, y in pts]}
     heading = math.atan2(target[1], target[0]) + rng.uniform(-0.5, 0.5)
-    return _doc(vehicle, "close_target", [0.0, 0.0, heading], target, [obstacle], 60.0)
+    return _doc(lim, "close_target", [0.0, 0.0, heading], target, [obstacle], 60.0)
 
 
-def passage(rng: random.Random, vehicle: str) -> dict:
-    lim = VEHICLES[vehicle]
+def passage(rng: random.Random, lim: VehicleLimits) -> dict:
     rc, eps = lim.turn_radius_m, lim.tolerance_m
     width = 2.0 * (rc + eps) + rng.uniform(1.5, 3.0) * eps
     x0, length = rng.uniform(4.0, 6.0) * rc, rng.uniform(3.0, 6.0) * rc
@@ -134,19 +135,19 @@ def passage(rng: random.Random, vehicle: str) -> dict:
     end = x0 + length + rng.uniform(2.0, 4.0) * rc
     target = (end * math.cos(tilt), end * math.sin(tilt))
     heading = tilt + rng.uniform(-0.3, 0.3)
-    doc = _doc(vehicle, "passage", [0.0, 0.0, heading], target, obstacles, 60.0)
+    doc = _doc(lim, "passage", [0.0, 0.0, heading], target, obstacles, 60.0)
     doc["passage"] = {"x0": x0, "x1": x0 + length, "width": width, "tilt": tilt}  # for the test: where it is
     return doc
 
 
-def mapped_u(rng: random.Random, vehicle: str) -> dict:
-    doc = u_trap(rng, vehicle)
+def mapped_u(rng: random.Random, lim: VehicleLimits) -> dict:
+    doc = u_trap(rng, lim)
     doc["name"] = "mapped_u"
-    doc["sensing"] = {"range_m": round(rng.uniform(2.2, 3.0) * VEHICLES[vehicle].turn_radius_m, 1)}
+    doc["sensing"] = {"range_m": round(rng.uniform(2.2, 3.0) * lim.turn_radius_m, 1)}
     return doc
 
 
-BUILDERS: dict[str, Callable[[random.Random, str], dict]] = {
+BUILDERS: dict[str, Callable[[random.Random, VehicleLimits], dict]] = {
     "u_trap": u_trap,
     "maze": maze,
     "close_target": close_target,
@@ -155,11 +156,16 @@ BUILDERS: dict[str, Callable[[random.Random, str], dict]] = {
 }
 
 
-def family(name: str, seed: int, vehicle: str) -> tuple[dict, Scenario]:
-    """(document, scenario) of the first valid draw from seed, seed + 1000003, ... of one family."""
+def family(name: str, seed: int, vehicle: str, limits: VehicleLimits | None = None) -> tuple[dict, Scenario]:
+    """(document, scenario) of the first valid draw from seed, seed + 1000003, ... of one family.
+
+    `vehicle` names a vehicle of `worldgen.VEHICLES`, or, with `limits`, labels those limits (in the seed and
+    the world's name): the world is then drawn in the limits' own r_c and eps.
+    """
+    lim = VEHICLES[vehicle] if limits is None else limits
     for k in range(100):
         rng = random.Random(f"{name}-{vehicle}-{seed + k * 1_000_003}")
-        doc = BUILDERS[name](rng, vehicle)
+        doc = BUILDERS[name](rng, lim)
         doc["name"] = f"{doc['name']}-{vehicle}-{seed}"
         extra = doc.pop("passage", None)
         try:

@@ -26,6 +26,7 @@ from avoidd.errors import ScenarioError
 from avoidd.files.scenario import parse_scenario
 from avoidd.offline.simulate import simulate
 from avoidd.offline.trapgen import family
+from avoidd.vehicle import VehicleLimits
 from tests.common import ROOT
 from tests.faults import flight
 from tests.swept import assert_no_collision
@@ -95,15 +96,35 @@ KNOWN = {
 CASES = [pytest.param(*c, marks=pytest.mark.xfail(reason=KNOWN[c], strict=False)) if c in KNOWN else c for c in CASES]
 
 
-@pytest.mark.parametrize(("name", "vtype", "seed"), CASES)
+# The passage family (a gap 2 (r_c + eps) + 1.5-3 eps wide) is drawn for the flown vehicle itself, not scaled: its
+# gap is in the vehicle's own r_c and epsilon (auto, as the daemon computes it for its tick and delay), which scaling
+# the multicopter's world by r_c does not keep (eps / r_c is 0.12 there, 0.135 for the copter, 0.195 for the plane).
+# The default: one world per vehicle; AVOIDD_ALL_FAMILIES=1 four each.
+SPEEDUP_PASSAGE = float(os.environ.get("AVOIDD_PASSAGE_SPEEDUP", "4"))
+PASSAGES = [("passage", vtype, seed) for vtype in ("copter", "plane") for seed in (range(4) if ALL else range(1))]
+
+
+def drawn(name: str, seed: int, vtype: str) -> dict[str, Any]:
+    """The family's world drawn in `vtype`'s own r_c and epsilon (`trapgen.family` with its limits)."""
+    v = VEHICLES[vtype]
+    eps_m = VehicleLimits.default_tolerance_m(v["speed_m_s"], v["delay_s"], v["step_s"])  # what `auto` gives
+    limits = VehicleLimits(v["speed_m_s"], v["max_turn_rate_rad_s"], v["delay_s"], v["step_s"], eps_m)
+    doc = copy.deepcopy(family(name, seed, f"fitted_{vtype}", limits)[0])
+    doc.pop("passage", None)
+    doc["vehicle"] = {**v, "tolerance_m": "auto"}
+    return doc
+
+
+@pytest.mark.parametrize(("name", "vtype", "seed"), CASES + PASSAGES)
 async def test_family_world_arrives_over_mavlink_as_headless(tmp_path: Path, name: str, vtype: str, seed: int) -> None:
-    doc = scaled(name, seed, vtype)
+    doc = drawn(name, seed, vtype) if name == "passage" else scaled(name, seed, vtype)
     path = tmp_path / "world.yaml"
     path.write_text(yaml.safe_dump(doc))
     headless = simulate(parse_scenario(copy.deepcopy(doc), str(path)))
     assert headless.reached and not headless.collided and headless.mission == "route"
     limit_s = 1.25 * headless.time_s + 10.0
-    async with flight(path, speedup=8.0, mission="route", **_options(vtype)) as f:
+    speedup = SPEEDUP_PASSAGE if name == "passage" else 8.0
+    async with flight(path, speedup=speedup, mission="route", **_options(vtype)) as f:
         arrived = await f.until(f.reached, limit_s)
         t_s = f.emulator.now_s()
         plans = len(f.service.route.pilot.log)
