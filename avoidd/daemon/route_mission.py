@@ -89,6 +89,7 @@ class DaemonRoute:
         self.running: _Plan | None = None
         self.said = 0  # the pilot's plan events already said
         self.plan_wall_s: list[float] = []  # every plan's wall time in its thread (s)
+        self.widened_eps_m: dict[int, float] = {}  # plan event index -> the epsilon its plan had, where widened
 
     @property
     def phase(self) -> str:
@@ -149,7 +150,11 @@ class DaemonRoute:
             raise p.error
         assert p.result is not None
         self.plan_wall_s.append(p.wall_s)
+        first = len(self.pilot.log)
         self.pilot.adopt(p.req, self._judged(p.req, p.result))
+        eps = p.req.planner.limits.tolerance_m
+        if eps > self.configured_eps_m * (1.0 + 1e-9):  # the operator is told why the route is not the usual one
+            self.widened_eps_m.update(dict.fromkeys(range(first, len(self.pilot.log)), eps))
 
     def _judged(self, req: PlanRequest, result: Route | NoRoute) -> Route | NoRoute:
         """A proof of no route made with epsilon widened is no proof: it holds only until epsilon returns.
@@ -170,18 +175,30 @@ class DaemonRoute:
         out: list[Say] = []
         events = self.pilot.log
         for i in range(self.said, len(events)):
-            out.extend(self._say(events[i], events[i - 1] if i > 0 else None))
+            out.extend(self._say(events[i], events[i - 1] if i > 0 else None, self.widened_eps_m.pop(i, None)))
         self.said = len(events)
         return out
 
-    def _say(self, e: PlanEvent, prev: PlanEvent | None) -> list[Say]:
+    def _say(self, e: PlanEvent, prev: PlanEvent | None, widened_eps_m: float | None = None) -> list[Say]:
+        """What one plan event says: a log line, and a STATUSTEXT where it matters.
+
+        A plan made while the conformance watch had epsilon widened says so (the epsilon it had and the
+        configured one): a passage narrower than 2 (r_c + eps') is closed to it, so its route goes round, or
+        there is none, until epsilon returns (docs/planner.md, P10).
+        """
         again = prev is not None and prev.outcome is e.outcome and e.outcome is not Outcome.PLANNED
         where = f"route {e.reason.value} at t={e.t_s:.1f} s"
+        message = e.message
+        if widened_eps_m is not None and "epsilon widened" not in message:  # (`_judged` may have said it)
+            message += (
+                f" (planned with epsilon widened to {widened_eps_m:.1f} m; configured {self.configured_eps_m:.1f} m)"
+            )
         if e.outcome is Outcome.PLANNED:
-            log.info("%s: %s", where, e.message)
-            return [Say(INFO, "route", f"route {e.route_length_m:.0f} m ({e.reason.value})")]
+            log.info("%s: %s", where, message)
+            eps = "" if widened_eps_m is None else f", eps {widened_eps_m:.0f} m"
+            return [Say(INFO, "route", f"route {e.route_length_m:.0f} m ({e.reason.value}{eps})")]
         if e.outcome is Outcome.KEPT:
-            log.info("%s: %s", where, e.message)
+            log.info("%s: %s", where, message)
             return []
         if e.outcome is Outcome.NO_ROUTE:
             log.log(
@@ -189,7 +206,7 @@ class DaemonRoute:
                 "%s: the planner found no certified route (%s): flying point_and_go instead, the supervisor keeps "
                 "it safe; planning again as the world changes and every %g s",
                 where,
-                e.message,
+                message,
                 self.pilot.controller.rules.retry_period_s,
             )
             return [] if again else [Say(WARNING, "route", "no route found: point_and_go")]
@@ -198,7 +215,7 @@ class DaemonRoute:
             "%s: no feasible route reaches the target (%s): loitering on the safe circle, planning again as the "
             "world changes",
             where,
-            e.message,
+            message,
         )
         return [] if again else [Say(CRITICAL, "route", "target unreachable: loitering")]
 

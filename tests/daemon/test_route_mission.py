@@ -10,6 +10,7 @@ search finds none (said: WARNING), the loiter where none exists (said: CRITICAL)
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -24,10 +25,11 @@ from avoidd.daemon.engage import Phase
 from avoidd.daemon.route_mission import DaemonRoute, route_for
 from avoidd.daemon.tick_values import TickReport
 from avoidd.errors import InputError
+from avoidd.offline.trapgen import family
 from avoidd.planner import PlannerParams
 from avoidd.planner.follower import Loiter, RouteMission
 from avoidd.supervisor.mission import PointAndGo
-from avoidd.vehicle import VehicleState
+from avoidd.vehicle import VehicleLimits, VehicleState
 from avoidd.world import KnownWorld
 from tests.common import ROOT
 
@@ -174,3 +176,31 @@ def test_a_proof_made_with_epsilon_widened_points_instead_of_loitering(tmp_path:
     assert route.phase == "pointing" and isinstance(c.supervisor.mission, PointAndGo)
     assert [(s.severity, s.text) for s in says] == [(WARNING, "no route found: point_and_go")]
     assert "with epsilon widened to" in route.pilot.log[-1].message
+
+
+def test_a_passage_closed_by_a_widened_epsilon_is_planned_round_and_said(
+    tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    """A passage 2 (r_c + eps) + 1.5-3 eps wide (trapgen, the fitted copter's own eps 5.4 m) is flown through; with
+    epsilon widened to 3 eps by the conformance watch it is narrower than 2 (r_c + eps'): the route goes round the
+    blocks, and the log and the ground station say with which epsilon (docs/planner.md, P10)."""
+    caplog.set_level(logging.INFO, logger="avoidd.route")
+    limits = VehicleLimits(10.0, 0.25, 0.4, 0.02, VehicleLimits.default_tolerance_m(10.0, 0.4, 0.02))
+    doc, sc = family("passage", 0, "fitted_copter", limits)
+    gap = doc.pop("passage")
+    assert 2.0 * (limits.turn_radius_m + limits.tolerance_m) < gap["width"] < 2.0 * (limits.turn_radius_m + 3.0 * 5.4)
+    p = tmp_path / "passage.yaml"
+    p.write_text(yaml.safe_dump({**doc, "start": [0.0, 0.0, 0.0]}))  # (fly_ticks holds the vehicle there)
+    cfg = config(p)
+    lengths, said = [], []
+    for widen in (1.0, 3.0):
+        c = Controller(cfg, cfg.scenario.world(), cfg.limits())
+        route = route_for(c)
+        assert route is not None
+        c._rebuild(replace(c.limits, tolerance_m=widen * c.limits.tolerance_m))  # as _apply_conformance widens it
+        said += [(s.severity, s.text) for s in fly_ticks(c, route, 3)]
+        lengths.append(route.pilot.log[-1].route_length_m)
+    straight = math.hypot(*sc.target)
+    assert lengths[0] < 1.05 * straight < 1.4 * straight < lengths[1]  # through the passage; round the blocks
+    assert said == [(INFO, f"route {lengths[0]:.0f} m (start)"), (INFO, f"route {lengths[1]:.0f} m (start, eps 16 m)")]
+    assert "planned with epsilon widened to 16.2 m; configured 5.4 m" in caplog.text
