@@ -8,7 +8,10 @@ refuse once scaled (theorem 3's separation with the new epsilon) is replaced by 
 does. Each world: headless arrives, and the MAVLink flight arrives within 1.25 x the headless time + 10 s,
 no collision by the swept check of the emulator's trajectory, every setpoint within omega_max.
 ``AVOIDD_ALL_FAMILIES=1`` flies four seeds of each family and vehicle (the default: four worlds, lean); five
-close_target worlds are known not to arrive over MAVLink (`KNOWN`, xfail with the reason).
+close_target worlds are known not to arrive over MAVLink (`KNOWN`, xfail with the reason). The passages are
+drawn for the flown vehicle instead (`drawn`: their gap is in its own r_c and epsilon), one per vehicle by
+default, flown at speedup 4 (at 8, slow plans counted eight times closed the passage in 3 of 24 flights:
+docs/planner.md, P10).
 """
 
 from __future__ import annotations
