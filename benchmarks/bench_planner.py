@@ -3,6 +3,7 @@
     python benchmarks/bench_planner.py            # everything (several minutes)
     python benchmarks/bench_planner.py --quick    # smaller samples
     python benchmarks/bench_planner.py --liveness 12   # only the liveness families, 12 worlds each
+    python benchmarks/bench_planner.py --replan   # only section 2, the replan after a local change
 
 1. Goal plan: CPU time of one plan (a cold planner: nothing memoised) on fields of 100, 1,000 and
    10,000 obstacles of every kind (theorem 3's separation), missions of 15-25 r_c at random places.
@@ -301,7 +302,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--liveness", type=int, metavar="N", help="only the liveness families, N worlds each")
+    ap.add_argument("--replan", action="store_true", help="only section 2, the replan after a local change")
     args = ap.parse_args()
+    if args.replan:
+        section_replan(args.quick)
+        return
     if args.liveness:
         section_liveness(args.liveness)
         return

@@ -27,7 +27,7 @@ from avoidd.planner.certmemo import CertMemo
 from avoidd.planner.clearance import Clearance
 from avoidd.planner.params import PlannerConstants, PlannerParams
 from avoidd.planner.reach import cut_off_proof, free_space, target_proof
-from avoidd.planner.route import Route
+from avoidd.planner.route import Line, Piece, Route
 from avoidd.planner.search import NoRoute, Search
 from avoidd.planner.witness import certify
 from avoidd.vehicle import VehicleLimits, VehicleState
@@ -45,6 +45,7 @@ class _Memo:
     last: Search | None = None  # the last search, for its counters (benchmarks, logs)
     free: list[BaseGeometry] | None = None  # the free space's components, once a search failed (reach.py)
     certs: CertMemo = field(default_factory=CertMemo)  # what searches learnt of moves (certmemo.py)
+    added: list[tuple[float, float, float, float]] = field(default_factory=list)  # boxes new since the parent world
 
 
 @dataclass(frozen=True)
@@ -89,6 +90,7 @@ class Planner:
             if j in old.rings_of:
                 new._memo.rings_of[i] = old.rings_of[j]
         removed = set(range(len(self.world.obstacles))) - renamed.keys()
+        new._memo.added = added
         new._memo.certs = old.certs.carried(k.rc + k.grown_m + k.tol, added, removed, renamed)
         return new
 
@@ -184,6 +186,22 @@ class Planner:
         return out
 
     def certify(self, route: Route, from_index: int = 0) -> bool:
-        """Is the route, from piece `from_index` on, still certified in this world (P4, P7)?"""
+        """Is the route, from piece `from_index` on, still certified in this world (P4, P7)?
+
+        Every piece is certified; those within reach of an obstacle new since the parent world
+        (`with_world`) first, since they are the ones a local change can fail (the answer is the same).
+        """
         k = self.constants
-        return all(certify(p, self._memo.clearance, k.rc, k.tol).ok for p in route.pieces[from_index:])
+        pieces = route.pieces[from_index:]
+        reach = k.rc + k.grown_m + k.tol
+        grown = [(b[0] - reach, b[1] - reach, b[2] + reach, b[3] + reach) for b in self._memo.added]
+
+        def far(p: Piece) -> bool:
+            if isinstance(p, Line):
+                x0, y0, x1, y1 = min(p.ax, p.bx), min(p.ay, p.by), max(p.ax, p.bx), max(p.ay, p.by)
+            else:  # the arc's circle's box
+                x0, y0, x1, y1 = p.cx - p.radius_m, p.cy - p.radius_m, p.cx + p.radius_m, p.cy + p.radius_m
+            return all(g[0] > x1 or g[2] < x0 or g[1] > y1 or g[3] < y0 for g in grown)
+
+        ordered = sorted(pieces, key=far) if grown else pieces
+        return all(certify(p, self._memo.clearance, k.rc, k.tol).ok for p in ordered)

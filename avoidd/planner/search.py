@@ -41,7 +41,7 @@ from avoidd.planner.dubins import dubins_length
 from avoidd.planner.moves import Graph, MoveChecker
 from avoidd.planner.params import PlannerConstants
 from avoidd.planner.route import Arc, Line, Piece, Route
-from avoidd.planner.tangents import sweep_rad, sweeps_rad, tangents
+from avoidd.planner.tangents import SWEEP_SNAP_M, TWO_PI, sweep_rad, sweeps_rad, tangents
 from avoidd.vehicle import VehicleState
 
 
@@ -110,6 +110,11 @@ class Search:
         self._targets_for = -1
         self._fans: dict[int, tuple] = {}  # circle -> (graph size, its tangents): see _expand
         self._target_arrays: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] = (np.zeros(0),) * 4
+        self._target_index: dict[tuple, list[int]] = {}  # the targets by key (moves.MoveChecker.key)
+        # the tangents known to fail, by their first circle's key: left out of the fans (see _fan)
+        self._refused: dict[tuple, set[tuple]] = {}
+        for ka, kb in self.checker.memo.failed:
+            self._refused.setdefault(ka, set()).add(kb)
 
     def seed(self, corridor_m: float) -> None:
         """Put the obstacles near the straight line from the start to the target into the graph."""
@@ -165,7 +170,7 @@ class Search:
         g = self.graph
         states: list[_State] = []
         # (f of a move, minus its cost (ties go to the move farther along), its state, its rank among the
-        # state's moves, 1 if f is refined by the Dubins length)
+        # state's moves, its refinement: 0 the straight distance, 1 the Dubins length, 2 the lookahead)
         heap: list[tuple[float, float, int, int, int]] = []
         sx, sy, _ = self.start
         for c in range(g.n_start):
@@ -182,16 +187,22 @@ class Search:
             j = int(moves[1][rank])
             if (j, st.circle) in closed:
                 continue
-            if not refined and j >= 0:
+            if refined < 2 and j >= 0:
                 # The move's f was keyed on the straight distance; the Dubins length from its arrival pose
-                # (to the nearest goal) is a larger consistent bound: when it puts the move behind the heap's
-                # best, queue it there.
-                heading = moves[8][rank] + g.s[j] * 0.5 * math.pi
-                f_d = self._refined(
-                    moves[2][rank], moves[6][rank], moves[7][rank], heading, heap[0][0] if heap else None
-                )
-                if f_d is not None:
-                    heapq.heappush(heap, (f_d, -moves[2][rank], si, rank, 1))
+                # (to the nearest goal) is a larger consistent bound, and so is the lookahead over the moves out
+                # of its arrival state: when one puts the move behind the heap's best, queue it there.
+                best_f = heap[0][0] if heap else None
+                if not refined:
+                    heading = moves[8][rank] + g.s[j] * 0.5 * math.pi
+                    f_d = self._refined(moves[2][rank], moves[6][rank], moves[7][rank], heading, best_f)
+                    if f_d is not None:
+                        heapq.heappush(heap, (f_d, -moves[2][rank], si, rank, 1))
+                        continue
+                f_l = moves[2][rank] + self._lookahead(st.circle, j, moves[8][rank])
+                if f_l == math.inf:
+                    continue  # no move out of its arrival state: a dead end
+                if best_f is not None and f_l > best_f and f_l > f:
+                    heapq.heappush(heap, (f_l, -moves[2][rank], si, rank, 2))
                     continue
             if j >= 0 and self._dominated(states, on_circle.get(j, ()), j, moves[8][rank], moves[2][rank]):
                 continue
@@ -200,6 +211,7 @@ class Search:
                 st.came_from, st.circle, st.phi_in, st.parent < 0, j, moves[3][rank], line
             )
             if not ok:
+                self._learn(st.circle, j)
                 grew = False
                 for b in blockers:
                     grew = self._join(b) or grew
@@ -236,11 +248,13 @@ class Search:
             gx, gy = self.goals[0]
             f_d = cost + dubins_length(qx, qy, heading, gx, gy, rc)
             return f_d if f_d > best_f else None
-        order = sorted((math.hypot(gx - qx, gy - qy), gx, gy) for gx, gy in self.goals)
+        goals = self.goals
+        straight = [math.hypot(gx - qx, gy - qy) for gx, gy in goals]
         least = math.inf
-        for straight, gx, gy in order:
-            if straight >= least:
+        for q in sorted(range(len(goals)), key=straight.__getitem__):
+            if straight[q] >= least:
                 break
+            gx, gy = goals[q]
             least = min(least, dubins_length(qx, qy, heading, gx, gy, rc))
             if cost + least <= best_f:
                 return None
@@ -265,6 +279,51 @@ class Search:
                 return True
         return False
 
+    def _fan_of(self, i: int) -> tuple:
+        """`_fan(i)`, once per graph size."""
+        n_targets = len(self._targets()[0])
+        fan = self._fans.get(i)
+        if fan is None or fan[0] != n_targets:
+            fan = (n_targets, *self._fan(i))
+            self._fans[i] = fan
+        return fan
+
+    def _lookahead(self, i: int, j: int, phi_in: float) -> float:
+        """The least f - g over the moves out of the state arriving on circle j from i at phi_in (P5: one step of
+        A*'s own heuristic ahead, over the fan, which holds every move out of it but those known to fail)."""
+        _, idx, _, _, _, _, ln, phi_out, _, hq = self._fan_of(j)
+        if not len(idx):
+            return math.inf
+        r = self.graph.r[j]
+        sw = (self.graph.s[j] * (phi_out - phi_in)) % TWO_PI  # sweeps_rad, in place
+        sw[(r * sw < SWEEP_SNAP_M) | (r * (TWO_PI - sw) < SWEEP_SNAP_M)] = 0.0
+        h = r * sw + ln + hq
+        fails = self._arc_fails(i, j)
+        if fails < math.inf:
+            h = h[sw < fails]
+        return float(np.min(h)) if len(h) else math.inf
+
+    def _arc_fails(self, h: int, i: int) -> float:
+        """The sweep from which the arc on i entered from h is known to fail (inf when none is known)."""
+        arcs, key = self.checker.arc_store(h, i)
+        fact = arcs.get(key)
+        return math.inf if fact is None else fact.fails_rad
+
+    def _learn(self, i: int, j: int) -> None:
+        """After a move from circle i to j failed: if its tangent is what failed, leave it out of i's fan."""
+        lines, key = self.checker.line_store(i, j)
+        fact = lines.get(key)
+        if fact is not None and not fact.ok:
+            refused = self._refused.setdefault(key[0], set())
+            if key[1] not in refused:
+                refused.add(key[1])
+                fan = self._fans.get(i)
+                if fan is not None:  # drop it from i's fan (its other moves stay as they are)
+                    keep = np.ones(len(fan[1]), dtype=bool)
+                    for t in self._target_index.get(key[1], ()):
+                        keep &= fan[1] != t
+                    self._fans[i] = (fan[0], *(a[keep] for a in fan[1:]))
+
     def _expand(self, states: list[_State], si: int, heap: list) -> None:
         """Every move out of state si (tangents to every non-start circle and to every goal), sorted by f."""
         st = states[si]
@@ -272,11 +331,7 @@ class Search:
         i = st.circle
         ra, sa = g.r[i], g.s[i]
         n_targets = len(self._targets()[0])
-        fan = self._fans.get(i)
-        if fan is None or fan[0] != n_targets:  # the tangents out of circle i, once per graph size
-            fan = (n_targets, *self._fan(i))
-            self._fans[i] = fan
-        _, idx, px, py, qx, qy, ln, phi_out, phi_j, hq = fan
+        _, idx, px, py, qx, qy, ln, phi_out, phi_j, hq = self._fan_of(i)
         if not len(idx):
             return
         sw = sweeps_rad(st.phi_in, phi_out, sa, ra)
@@ -284,7 +339,13 @@ class Search:
         f = cost + hq
         n_c = n_targets - len(self.goals)
         j = np.where(idx >= n_c, -1 - (idx - n_c), idx + g.n_start)
-        order = np.argsort(f, kind="stable")
+        fails = self._arc_fails(st.came_from, i)
+        keep = sw < fails if fails < math.inf else None  # the moves whose arc is known to fail go
+        order = np.argsort(f if keep is None else np.where(keep, f, math.inf), kind="stable")
+        if keep is not None:
+            order = order[: int(keep.sum())]
+            if not len(order):
+                return
         st.moves = tuple(np.stack((f, j, cost, sw, px, py, qx, qy, phi_j))[:, order].tolist())
         heapq.heappush(heap, (st.moves[0][0], -st.moves[2][0], si, 0, 0))
 
@@ -296,6 +357,12 @@ class Search:
         ok, px, py, qx, qy, ln = tangents(a, g.r[i], g.s[i], bx, by, br, bs)
         if i >= g.n_start:
             ok[i - g.n_start] = False
+        refused = self._refused.get(self.checker.key(i))
+        if refused:  # known to fail (certmemo.py): no obstacle added makes them pass
+            index = self._target_index
+            for key in refused:
+                for t in index.get(key, ()):
+                    ok[t] = False
         idx = np.flatnonzero(ok)
         px, py, qx, qy, ln = px[idx], py[idx], qx[idx], qy[idx], ln[idx]
         is_goal = idx >= len(bx) - len(self.goals)
@@ -320,6 +387,10 @@ class Search:
                 np.concatenate([r, np.zeros(len(goals))]),
                 np.concatenate([s, np.ones(len(goals))]),
             )
+            keys = self.checker.key
+            self._target_index = {}
+            for t, c in enumerate([*range(g.n_start, key), *range(-1, -1 - len(goals), -1)]):
+                self._target_index.setdefault(keys(c), []).append(t)
             self._targets_for = key
         return self._target_arrays
 
