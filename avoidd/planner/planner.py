@@ -24,7 +24,7 @@ from shapely.geometry.base import BaseGeometry
 
 from avoidd.planner.candidates import ARRIVAL_KEEP, ARRIVAL_KEEP_RING, CircleSpec, InnerRing, arrival_circles
 from avoidd.planner.certmemo import CertMemo
-from avoidd.planner.clearance import Clearance
+from avoidd.planner.clearance import Clearance, box_gap
 from avoidd.planner.params import PlannerConstants, PlannerParams
 from avoidd.planner.reach import cut_off_proof, free_space, target_proof
 from avoidd.planner.route import Line, Piece, Route
@@ -188,20 +188,20 @@ class Planner:
     def certify(self, route: Route, from_index: int = 0) -> bool:
         """Is the route, from piece `from_index` on, still certified in this world (P4, P7)?
 
-        Every piece is certified; those within reach of an obstacle new since the parent world
-        (`with_world`) first, since they are the ones a local change can fail (the answer is the same).
+        Every piece is certified, nearest an obstacle new since the parent world (`with_world`) first:
+        those are the ones a local change can fail (the answer is the same, found sooner when it is no).
         """
         k = self.constants
         pieces = route.pieces[from_index:]
-        reach = k.rc + k.grown_m + k.tol
-        grown = [(b[0] - reach, b[1] - reach, b[2] + reach, b[3] + reach) for b in self._memo.added]
+        added = self._memo.added
 
-        def far(p: Piece) -> bool:
+        def gap(p: Piece) -> float:
+            """How far the piece's box (an arc's: its circle's) lies from the nearest new obstacle's box."""
             if isinstance(p, Line):
-                x0, y0, x1, y1 = min(p.ax, p.bx), min(p.ay, p.by), max(p.ax, p.bx), max(p.ay, p.by)
-            else:  # the arc's circle's box
-                x0, y0, x1, y1 = p.cx - p.radius_m, p.cy - p.radius_m, p.cx + p.radius_m, p.cy + p.radius_m
-            return all(g[0] > x1 or g[2] < x0 or g[1] > y1 or g[3] < y0 for g in grown)
+                box = (min(p.ax, p.bx), min(p.ay, p.by), max(p.ax, p.bx), max(p.ay, p.by))
+            else:
+                box = (p.cx - p.radius_m, p.cy - p.radius_m, p.cx + p.radius_m, p.cy + p.radius_m)
+            return min(box_gap(box, b) for b in added)
 
-        ordered = sorted(pieces, key=far) if grown else pieces
+        ordered = sorted(pieces, key=gap) if added else pieces
         return all(certify(p, self._memo.clearance, k.rc, k.tol).ok for p in ordered)

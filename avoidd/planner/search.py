@@ -38,10 +38,11 @@ from avoidd.planner.candidates import (
 from avoidd.planner.certmemo import CertMemo
 from avoidd.planner.clearance import Clearance
 from avoidd.planner.dubins import dubins_length
+from avoidd.planner.fans import Fans
 from avoidd.planner.moves import Graph, MoveChecker
 from avoidd.planner.params import PlannerConstants
 from avoidd.planner.route import Arc, Line, Piece, Route
-from avoidd.planner.tangents import SWEEP_SNAP_M, TWO_PI, sweep_rad, sweeps_rad, tangents
+from avoidd.planner.tangents import sweep_rad, sweeps_rad
 from avoidd.vehicle import VehicleState
 
 
@@ -89,7 +90,6 @@ class Search:
         self.k = k
         self.start = start
         self.goals = goals
-        self.goal_spread_m = max(math.hypot(gx - target[0], gy - target[1]) for gx, gy in goals)
         self.target = target
         self.first_witness_m = first_witness_m
         self.circles_of = circles_of  # the obstacles' candidate circles, memoised by the planner
@@ -107,14 +107,7 @@ class Search:
         self.graph.n_start = len(specs)
         if arrival:
             self.graph.add(arrival, -2)  # circles through the goals (candidates.arrival_circles)
-        self._targets_for = -1
-        self._fans: dict[int, tuple] = {}  # circle -> (graph size, its tangents): see _expand
-        self._target_arrays: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] = (np.zeros(0),) * 4
-        self._target_index: dict[tuple, list[int]] = {}  # the targets by key (moves.MoveChecker.key)
-        # the tangents known to fail, by their first circle's key: left out of the fans (see _fan)
-        self._refused: dict[tuple, set[tuple]] = {}
-        for ka, kb in self.checker.memo.failed:
-            self._refused.setdefault(ka, set()).add(kb)
+        self.fans = Fans(self.graph, self.checker, goals, target)
 
     def seed(self, corridor_m: float) -> None:
         """Put the obstacles near the straight line from the start to the target into the graph."""
@@ -198,7 +191,7 @@ class Search:
                     if f_d is not None:
                         heapq.heappush(heap, (f_d, -moves[2][rank], si, rank, 1))
                         continue
-                f_l = moves[2][rank] + self._lookahead(st.circle, j, moves[8][rank])
+                f_l = moves[2][rank] + self.fans.lookahead(st.circle, j, moves[8][rank])
                 if f_l == math.inf:
                     continue  # no move out of its arrival state: a dead end
                 if best_f is not None and f_l > best_f and f_l > f:
@@ -211,7 +204,7 @@ class Search:
                 st.came_from, st.circle, st.phi_in, st.parent < 0, j, moves[3][rank], line
             )
             if not ok:
-                self._learn(st.circle, j)
+                self.fans.learn(st.circle, j)
                 grew = False
                 for b in blockers:
                     grew = self._join(b) or grew
@@ -279,59 +272,14 @@ class Search:
                 return True
         return False
 
-    def _fan_of(self, i: int) -> tuple:
-        """`_fan(i)`, once per graph size."""
-        n_targets = len(self._targets()[0])
-        fan = self._fans.get(i)
-        if fan is None or fan[0] != n_targets:
-            fan = (n_targets, *self._fan(i))
-            self._fans[i] = fan
-        return fan
-
-    def _lookahead(self, i: int, j: int, phi_in: float) -> float:
-        """The least f - g over the moves out of the state arriving on circle j from i at phi_in (P5: one step of
-        A*'s own heuristic ahead, over the fan, which holds every move out of it but those known to fail)."""
-        _, idx, _, _, _, _, ln, phi_out, _, hq = self._fan_of(j)
-        if not len(idx):
-            return math.inf
-        r = self.graph.r[j]
-        sw = (self.graph.s[j] * (phi_out - phi_in)) % TWO_PI  # sweeps_rad, in place
-        sw[(r * sw < SWEEP_SNAP_M) | (r * (TWO_PI - sw) < SWEEP_SNAP_M)] = 0.0
-        h = r * sw + ln + hq
-        fails = self._arc_fails(i, j)
-        if fails < math.inf:
-            h = h[sw < fails]
-        return float(np.min(h)) if len(h) else math.inf
-
-    def _arc_fails(self, h: int, i: int) -> float:
-        """The sweep from which the arc on i entered from h is known to fail (inf when none is known)."""
-        arcs, key = self.checker.arc_store(h, i)
-        fact = arcs.get(key)
-        return math.inf if fact is None else fact.fails_rad
-
-    def _learn(self, i: int, j: int) -> None:
-        """After a move from circle i to j failed: if its tangent is what failed, leave it out of i's fan."""
-        lines, key = self.checker.line_store(i, j)
-        fact = lines.get(key)
-        if fact is not None and not fact.ok:
-            refused = self._refused.setdefault(key[0], set())
-            if key[1] not in refused:
-                refused.add(key[1])
-                fan = self._fans.get(i)
-                if fan is not None:  # drop it from i's fan (its other moves stay as they are)
-                    keep = np.ones(len(fan[1]), dtype=bool)
-                    for t in self._target_index.get(key[1], ()):
-                        keep &= fan[1] != t
-                    self._fans[i] = (fan[0], *(a[keep] for a in fan[1:]))
-
     def _expand(self, states: list[_State], si: int, heap: list) -> None:
         """Every move out of state si (tangents to every non-start circle and to every goal), sorted by f."""
         st = states[si]
         g = self.graph
         i = st.circle
         ra, sa = g.r[i], g.s[i]
-        n_targets = len(self._targets()[0])
-        _, idx, px, py, qx, qy, ln, phi_out, phi_j, hq = self._fan_of(i)
+        n_targets = len(self.fans.targets()[0])
+        _, idx, px, py, qx, qy, ln, phi_out, phi_j, hq = self.fans.of(i)
         if not len(idx):
             return
         sw = sweeps_rad(st.phi_in, phi_out, sa, ra)
@@ -339,7 +287,7 @@ class Search:
         f = cost + hq
         n_c = n_targets - len(self.goals)
         j = np.where(idx >= n_c, -1 - (idx - n_c), idx + g.n_start)
-        fails = self._arc_fails(st.came_from, i)
+        fails = self.fans.arc_fails(st.came_from, i)
         keep = sw < fails if fails < math.inf else None  # the moves whose arc is known to fail go
         order = np.argsort(f if keep is None else np.where(keep, f, math.inf), kind="stable")
         if keep is not None:
@@ -348,51 +296,6 @@ class Search:
                 return
         st.moves = tuple(np.stack((f, j, cost, sw, px, py, qx, qy, phi_j))[:, order].tolist())
         heapq.heappush(heap, (st.moves[0][0], -st.moves[2][0], si, 0, 0))
-
-    def _fan(self, i: int) -> tuple[np.ndarray, ...]:
-        """The tangents out of circle i to every target circle and goal, with their angles and heuristic."""
-        g = self.graph
-        a = (g.cx[i], g.cy[i])
-        bx, by, br, bs = self._targets()
-        ok, px, py, qx, qy, ln = tangents(a, g.r[i], g.s[i], bx, by, br, bs)
-        if i >= g.n_start:
-            ok[i - g.n_start] = False
-        refused = self._refused.get(self.checker.key(i))
-        if refused:  # known to fail (certmemo.py): no obstacle added makes them pass
-            index = self._target_index
-            for key in refused:
-                for t in index.get(key, ()):
-                    ok[t] = False
-        idx = np.flatnonzero(ok)
-        px, py, qx, qy, ln = px[idx], py[idx], qx[idx], qy[idx], ln[idx]
-        is_goal = idx >= len(bx) - len(self.goals)
-        phi_j = np.where(is_goal, 0.0, np.arctan2(qy - by[idx], qx - bx[idx]))
-        # the straight distance to the goals' disc (every goal within goal_spread_m of the target): a lower
-        # bound of the distance to each goal, 1-Lipschitz, so admissible and consistent
-        tx, ty = self.target
-        hq = np.maximum(np.hypot(qx - tx, qy - ty) - self.goal_spread_m, 0.0)
-        hq[is_goal] = 0.0
-        return idx, px, py, qx, qy, ln, np.arctan2(py - a[1], px - a[0]), phi_j, hq
-
-    def _targets(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Every circle a move may end on (the non-start ones), then the goals as circles of radius 0."""
-        g = self.graph
-        key = len(g.cx)
-        if self._targets_for != key:
-            cx, cy, r, s = (v[g.n_start :] for v in g.arrays)
-            goals = np.array(self.goals, dtype=float).reshape(-1, 2)
-            self._target_arrays = (
-                np.concatenate([cx, goals[:, 0]]),
-                np.concatenate([cy, goals[:, 1]]),
-                np.concatenate([r, np.zeros(len(goals))]),
-                np.concatenate([s, np.ones(len(goals))]),
-            )
-            keys = self.checker.key
-            self._target_index = {}
-            for t, c in enumerate([*range(g.n_start, key), *range(-1, -1 - len(goals), -1)]):
-                self._target_index.setdefault(keys(c), []).append(t)
-            self._targets_for = key
-        return self._target_arrays
 
     def _route(self, states: list[_State], si: int, last: tuple[Piece, ...]) -> Route:
         moves = [last]
