@@ -49,11 +49,6 @@ class CertMemo:
     lines: dict[LineKey, LineFact] = field(default_factory=dict)
     arcs: dict[LineKey, ArcFact] = field(default_factory=dict)
 
-    @property
-    def failed(self) -> list[LineKey]:
-        """The tangents known to fail (their circles' keys), which no obstacle added makes pass (togo.py)."""
-        return [key for key, f in self.lines.items() if not f.ok]
-
     def carried(self, reach_m: float, added: Sequence[Box], removed: set[int], renamed: dict[int, int]) -> CertMemo:
         """What still holds in a changed world (see the module docstring).
 

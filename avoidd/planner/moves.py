@@ -89,7 +89,7 @@ class MoveChecker:
                 return o
         return -1
 
-    def key(self, i: int) -> tuple:
+    def _key(self, i: int) -> tuple:
         """A circle by its geometry (a start circle, new at every plan, by its index; a goal by its point)."""
         g = self.graph
         if i < 0:
@@ -98,13 +98,13 @@ class MoveChecker:
             return ("start", i)
         return (g.cx[i], g.cy[i], g.r[i], g.s[i])
 
-    def line_store(self, i: int, j: int) -> tuple[dict, tuple]:
+    def _line_store(self, i: int, j: int) -> tuple[dict, tuple]:
         shared = i >= self.graph.n_start
-        return (self.memo.lines if shared else self.graph.lines), (self.key(i), self.key(j))
+        return (self.memo.lines if shared else self.graph.lines), (self._key(i), self._key(j))
 
     def arc_store(self, h: int, i: int) -> tuple[dict, tuple]:
         shared = h >= self.graph.n_start
-        return (self.memo.arcs if shared else self.graph.arcs), (self.key(h), self.key(i))
+        return (self.memo.arcs if shared else self.graph.arcs), (self._key(h), self._key(i))
 
     def validate(
         self, h: int, i: int, phi_in: float, first: bool, j: int, sweep: float, line: Line
@@ -117,7 +117,7 @@ class MoveChecker:
         """
         g = self.graph
         need = self.first_witness_m if first else self.k.witness_m
-        lines, key_line = self.line_store(i, j)
+        lines, key_line = self._line_store(i, j)
         known = lines.get(key_line)
         if known is not None and not known.ok:
             return False, list(known.blockers)

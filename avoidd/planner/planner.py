@@ -46,6 +46,8 @@ class _Memo:
     free: list[BaseGeometry] | None = None  # the free space's components, once a search failed (reach.py)
     certs: CertMemo = field(default_factory=CertMemo)  # what searches learnt of moves (certmemo.py)
     added: list[tuple[float, float, float, float]] = field(default_factory=list)  # boxes new since the parent world
+    # the passage circles of an obstacle for a target (candidates.passage_circles), by (obstacle, target)
+    passages: dict[tuple[int, float, float], list[CircleSpec]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -91,6 +93,14 @@ class Planner:
                 new._memo.rings_of[i] = old.rings_of[j]
         removed = set(range(len(self.world.obstacles))) - renamed.keys()
         new._memo.added = added
+        # An obstacle's passage circles depend on the obstacles whose boxes come within PASSAGE_REACH of its own
+        # (docs/planner.md, P5): kept where nothing was added or removed that near.
+        changed = added + [self.world.bounds_of(j) for j in removed]
+        reach = 2.0 * k.free_m + k.witness_m + 2.0 * k.rc
+        for (j, tx, ty), specs in old.passages.items():
+            now = renamed.get(j)
+            if now is not None and all(box_gap(world.bounds_of(now), b) > reach for b in changed):
+                new._memo.passages[(now, tx, ty)] = specs
         new._memo.certs = old.certs.carried(k.rc + k.grown_m + k.tol, added, removed, renamed)
         return new
 
@@ -153,7 +163,17 @@ class Planner:
         # arrival circles through the target itself, or, when it cannot be reached, through the disc's points
         arrival = self._arrival(goals[:1] if reachable else goals, which) if d_t < reach else []
         search = Search(
-            memo.clearance, k, start, goals, target, first, memo.circles_of, memo.rings_of, arrival, memo.certs
+            memo.clearance,
+            k,
+            start,
+            goals,
+            target,
+            first,
+            memo.circles_of,
+            memo.rings_of,
+            arrival,
+            memo.certs,
+            memo.passages,
         )
         search.seed(k.params.corridor_rc * k.rc)
         result = search.run(k.params.max_expansions)

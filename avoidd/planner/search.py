@@ -38,11 +38,10 @@ from avoidd.planner.candidates import (
 from avoidd.planner.certmemo import CertMemo
 from avoidd.planner.clearance import Clearance
 from avoidd.planner.dubins import dubins_length
-from avoidd.planner.fans import Fans
 from avoidd.planner.moves import Graph, MoveChecker
 from avoidd.planner.params import PlannerConstants
 from avoidd.planner.route import Arc, Line, Piece, Route
-from avoidd.planner.tangents import sweep_rad, sweeps_rad
+from avoidd.planner.tangents import sweep_rad, sweeps_rad, tangents
 from avoidd.vehicle import VehicleState
 
 
@@ -85,15 +84,18 @@ class Search:
         rings_of: dict[int, InnerRing],
         arrival: list[CircleSpec] | None = None,
         memo: CertMemo | None = None,
+        passages_of: dict[tuple[int, float, float], list[CircleSpec]] | None = None,
     ) -> None:
         self.clr = clearance
         self.k = k
         self.start = start
         self.goals = goals
+        self.goal_spread_m = max(math.hypot(gx - target[0], gy - target[1]) for gx, gy in goals)
         self.target = target
         self.first_witness_m = first_witness_m
         self.circles_of = circles_of  # the obstacles' candidate circles, memoised by the planner
         self.rings_of = rings_of  # and their inner rings
+        self.passages_of = {} if passages_of is None else passages_of  # and their passage circles, by target
         self.graph = Graph()
         self.checker = MoveChecker(self.graph, clearance, k, goals, first_witness_m, memo or CertMemo())
         self.expansions = 0
@@ -107,7 +109,9 @@ class Search:
         self.graph.n_start = len(specs)
         if arrival:
             self.graph.add(arrival, -2)  # circles through the goals (candidates.arrival_circles)
-        self.fans = Fans(self.graph, self.checker, goals, target)
+        self._targets_for = -1
+        self._fans: dict[int, tuple] = {}  # circle -> (graph size, its tangents): see _expand
+        self._target_arrays: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] = (np.zeros(0),) * 4
 
     def seed(self, corridor_m: float) -> None:
         """Put the obstacles near the straight line from the start to the target into the graph."""
@@ -135,7 +139,11 @@ class Search:
         if specs is None:
             specs = circles_for(o, self.k)
             self.circles_of[i] = specs
-        specs = specs + passage_circles(self.clr, i, o, self.k, self.target)
+        key = (i, *self.target)
+        passages = self.passages_of.get(key)
+        if passages is None:
+            passages = self.passages_of[key] = passage_circles(self.clr, i, o, self.k, self.target)
+        specs = specs + passages
         if specs:
             g.add(specs, i)
             ring = self.rings_of.get(i)
@@ -163,7 +171,7 @@ class Search:
         g = self.graph
         states: list[_State] = []
         # (f of a move, minus its cost (ties go to the move farther along), its state, its rank among the
-        # state's moves, its refinement: 0 the straight distance, 1 the Dubins length, 2 the lookahead)
+        # state's moves, 1 if f is refined by the Dubins length)
         heap: list[tuple[float, float, int, int, int]] = []
         sx, sy, _ = self.start
         for c in range(g.n_start):
@@ -180,22 +188,16 @@ class Search:
             j = int(moves[1][rank])
             if (j, st.circle) in closed:
                 continue
-            if refined < 2 and j >= 0:
+            if not refined and j >= 0:
                 # The move's f was keyed on the straight distance; the Dubins length from its arrival pose
-                # (to the nearest goal) is a larger consistent bound, and so is the lookahead over the moves out
-                # of its arrival state: when one puts the move behind the heap's best, queue it there.
-                best_f = heap[0][0] if heap else None
-                if not refined:
-                    heading = moves[8][rank] + g.s[j] * 0.5 * math.pi
-                    f_d = self._refined(moves[2][rank], moves[6][rank], moves[7][rank], heading, best_f)
-                    if f_d is not None:
-                        heapq.heappush(heap, (f_d, -moves[2][rank], si, rank, 1))
-                        continue
-                f_l = moves[2][rank] + self.fans.lookahead(st.circle, j, moves[8][rank])
-                if f_l == math.inf:
-                    continue  # no move out of its arrival state: a dead end
-                if best_f is not None and f_l > best_f and f_l > f:
-                    heapq.heappush(heap, (f_l, -moves[2][rank], si, rank, 2))
+                # (to the nearest goal) is a larger consistent bound: when it puts the move behind the heap's
+                # best, queue it there.
+                heading = moves[8][rank] + g.s[j] * 0.5 * math.pi
+                f_d = self._refined(
+                    moves[2][rank], moves[6][rank], moves[7][rank], heading, heap[0][0] if heap else None
+                )
+                if f_d is not None:
+                    heapq.heappush(heap, (f_d, -moves[2][rank], si, rank, 1))
                     continue
             if j >= 0 and self._dominated(states, on_circle.get(j, ()), j, moves[8][rank], moves[2][rank]):
                 continue
@@ -204,7 +206,6 @@ class Search:
                 st.came_from, st.circle, st.phi_in, st.parent < 0, j, moves[3][rank], line
             )
             if not ok:
-                self.fans.learn(st.circle, j)
                 grew = False
                 for b in blockers:
                     grew = self._join(b) or grew
@@ -241,13 +242,11 @@ class Search:
             gx, gy = self.goals[0]
             f_d = cost + dubins_length(qx, qy, heading, gx, gy, rc)
             return f_d if f_d > best_f else None
-        goals = self.goals
-        straight = [math.hypot(gx - qx, gy - qy) for gx, gy in goals]
+        order = sorted((math.hypot(gx - qx, gy - qy), gx, gy) for gx, gy in self.goals)
         least = math.inf
-        for q in sorted(range(len(goals)), key=straight.__getitem__):
-            if straight[q] >= least:
+        for straight, gx, gy in order:
+            if straight >= least:
                 break
-            gx, gy = goals[q]
             least = min(least, dubins_length(qx, qy, heading, gx, gy, rc))
             if cost + least <= best_f:
                 return None
@@ -278,8 +277,12 @@ class Search:
         g = self.graph
         i = st.circle
         ra, sa = g.r[i], g.s[i]
-        n_targets = len(self.fans.targets()[0])
-        _, idx, px, py, qx, qy, ln, phi_out, phi_j, hq = self.fans.of(i)
+        n_targets = len(self._targets()[0])
+        fan = self._fans.get(i)
+        if fan is None or fan[0] != n_targets:  # the tangents out of circle i, once per graph size
+            fan = (n_targets, *self._fan(i))
+            self._fans[i] = fan
+        _, idx, px, py, qx, qy, ln, phi_out, phi_j, hq = fan
         if not len(idx):
             return
         sw = sweeps_rad(st.phi_in, phi_out, sa, ra)
@@ -287,15 +290,44 @@ class Search:
         f = cost + hq
         n_c = n_targets - len(self.goals)
         j = np.where(idx >= n_c, -1 - (idx - n_c), idx + g.n_start)
-        fails = self.fans.arc_fails(st.came_from, i)
-        keep = sw < fails if fails < math.inf else None  # the moves whose arc is known to fail go
-        order = np.argsort(f if keep is None else np.where(keep, f, math.inf), kind="stable")
-        if keep is not None:
-            order = order[: int(keep.sum())]
-            if not len(order):
-                return
+        order = np.argsort(f, kind="stable")
         st.moves = tuple(np.stack((f, j, cost, sw, px, py, qx, qy, phi_j))[:, order].tolist())
         heapq.heappush(heap, (st.moves[0][0], -st.moves[2][0], si, 0, 0))
+
+    def _fan(self, i: int) -> tuple[np.ndarray, ...]:
+        """The tangents out of circle i to every target circle and goal, with their angles and heuristic."""
+        g = self.graph
+        a = (g.cx[i], g.cy[i])
+        bx, by, br, bs = self._targets()
+        ok, px, py, qx, qy, ln = tangents(a, g.r[i], g.s[i], bx, by, br, bs)
+        if i >= g.n_start:
+            ok[i - g.n_start] = False
+        idx = np.flatnonzero(ok)
+        px, py, qx, qy, ln = px[idx], py[idx], qx[idx], qy[idx], ln[idx]
+        is_goal = idx >= len(bx) - len(self.goals)
+        phi_j = np.where(is_goal, 0.0, np.arctan2(qy - by[idx], qx - bx[idx]))
+        # the straight distance to the goals' disc (every goal within goal_spread_m of the target): a lower
+        # bound of the distance to each goal, 1-Lipschitz, so admissible and consistent
+        tx, ty = self.target
+        hq = np.maximum(np.hypot(qx - tx, qy - ty) - self.goal_spread_m, 0.0)
+        hq[is_goal] = 0.0
+        return idx, px, py, qx, qy, ln, np.arctan2(py - a[1], px - a[0]), phi_j, hq
+
+    def _targets(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Every circle a move may end on (the non-start ones), then the goals as circles of radius 0."""
+        g = self.graph
+        key = len(g.cx)
+        if self._targets_for != key:
+            cx, cy, r, s = (v[g.n_start :] for v in g.arrays)
+            goals = np.array(self.goals, dtype=float).reshape(-1, 2)
+            self._target_arrays = (
+                np.concatenate([cx, goals[:, 0]]),
+                np.concatenate([cy, goals[:, 1]]),
+                np.concatenate([r, np.zeros(len(goals))]),
+                np.concatenate([s, np.ones(len(goals))]),
+            )
+            self._targets_for = key
+        return self._target_arrays
 
     def _route(self, states: list[_State], si: int, last: tuple[Piece, ...]) -> Route:
         moves = [last]
