@@ -93,8 +93,9 @@ class Planner:
                 new._memo.rings_of[i] = old.rings_of[j]
         removed = set(range(len(self.world.obstacles))) - renamed.keys()
         new._memo.added = added
-        # An obstacle's passage circles depend on the obstacles whose boxes come within PASSAGE_REACH of its own
-        # (docs/planner.md, P5): kept where nothing was added or removed that near.
+        # An obstacle's passage circles read only the obstacles whose boxes come within
+        # D = 2 free_m + max(R + m, 2 r_c) of its own (docs/planner.md, P5): kept where nothing was added or removed
+        # within 2 free_m + R + m + 2 r_c >= D.
         changed = added + [self.world.bounds_of(j) for j in removed]
         reach = 2.0 * k.free_m + k.witness_m + 2.0 * k.rc
         for (j, tx, ty), specs in old.passages.items():
