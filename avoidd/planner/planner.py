@@ -24,10 +24,10 @@ from shapely.geometry.base import BaseGeometry
 
 from avoidd.planner.candidates import ARRIVAL_KEEP, ARRIVAL_KEEP_RING, CircleSpec, InnerRing, arrival_circles
 from avoidd.planner.certmemo import CertMemo
-from avoidd.planner.clearance import Clearance
+from avoidd.planner.clearance import Clearance, box_gap
 from avoidd.planner.params import PlannerConstants, PlannerParams
 from avoidd.planner.reach import cut_off_proof, free_space, target_proof
-from avoidd.planner.route import Route
+from avoidd.planner.route import Line, Piece, Route
 from avoidd.planner.search import NoRoute, Search
 from avoidd.planner.witness import certify
 from avoidd.vehicle import VehicleLimits, VehicleState
@@ -45,6 +45,9 @@ class _Memo:
     last: Search | None = None  # the last search, for its counters (benchmarks, logs)
     free: list[BaseGeometry] | None = None  # the free space's components, once a search failed (reach.py)
     certs: CertMemo = field(default_factory=CertMemo)  # what searches learnt of moves (certmemo.py)
+    added: list[tuple[float, float, float, float]] = field(default_factory=list)  # boxes new since the parent world
+    # the passage circles of an obstacle for a target (candidates.passage_circles), by (obstacle, target)
+    passages: dict[tuple[int, float, float], list[CircleSpec]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -89,6 +92,16 @@ class Planner:
             if j in old.rings_of:
                 new._memo.rings_of[i] = old.rings_of[j]
         removed = set(range(len(self.world.obstacles))) - renamed.keys()
+        new._memo.added = added
+        # An obstacle's passage circles read only the obstacles whose boxes come within
+        # D = 2 free_m + max(R + m, 2 r_c) of its own (docs/planner.md, P5): kept where nothing was added or removed
+        # within 2 free_m + R + m + 2 r_c >= D.
+        changed = added + [self.world.bounds_of(j) for j in removed]
+        reach = 2.0 * k.free_m + k.witness_m + 2.0 * k.rc
+        for (j, tx, ty), specs in old.passages.items():
+            now = renamed.get(j)
+            if now is not None and all(box_gap(world.bounds_of(now), b) > reach for b in changed):
+                new._memo.passages[(now, tx, ty)] = specs
         new._memo.certs = old.certs.carried(k.rc + k.grown_m + k.tol, added, removed, renamed)
         return new
 
@@ -151,7 +164,17 @@ class Planner:
         # arrival circles through the target itself, or, when it cannot be reached, through the disc's points
         arrival = self._arrival(goals[:1] if reachable else goals, which) if d_t < reach else []
         search = Search(
-            memo.clearance, k, start, goals, target, first, memo.circles_of, memo.rings_of, arrival, memo.certs
+            memo.clearance,
+            k,
+            start,
+            goals,
+            target,
+            first,
+            memo.circles_of,
+            memo.rings_of,
+            arrival,
+            memo.certs,
+            memo.passages,
         )
         search.seed(k.params.corridor_rc * k.rc)
         result = search.run(k.params.max_expansions)
@@ -184,6 +207,22 @@ class Planner:
         return out
 
     def certify(self, route: Route, from_index: int = 0) -> bool:
-        """Is the route, from piece `from_index` on, still certified in this world (P4, P7)?"""
+        """Is the route, from piece `from_index` on, still certified in this world (P4, P7)?
+
+        Every piece is certified, nearest an obstacle new since the parent world (`with_world`) first:
+        those are the ones a local change can fail (the answer is the same, found sooner when it is no).
+        """
         k = self.constants
-        return all(certify(p, self._memo.clearance, k.rc, k.tol).ok for p in route.pieces[from_index:])
+        pieces = route.pieces[from_index:]
+        added = self._memo.added
+
+        def gap(p: Piece) -> float:
+            """How far the piece's box (an arc's: its circle's) lies from the nearest new obstacle's box."""
+            if isinstance(p, Line):
+                box = (min(p.ax, p.bx), min(p.ay, p.by), max(p.ax, p.bx), max(p.ay, p.by))
+            else:
+                box = (p.cx - p.radius_m, p.cy - p.radius_m, p.cx + p.radius_m, p.cy + p.radius_m)
+            return min(box_gap(box, b) for b in added)
+
+        ordered = sorted(pieces, key=gap) if added else pieces
+        return all(certify(p, self._memo.clearance, k.rc, k.tol).ok for p in ordered)

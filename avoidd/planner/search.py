@@ -84,6 +84,7 @@ class Search:
         rings_of: dict[int, InnerRing],
         arrival: list[CircleSpec] | None = None,
         memo: CertMemo | None = None,
+        passages_of: dict[tuple[int, float, float], list[CircleSpec]] | None = None,
     ) -> None:
         self.clr = clearance
         self.k = k
@@ -94,6 +95,7 @@ class Search:
         self.first_witness_m = first_witness_m
         self.circles_of = circles_of  # the obstacles' candidate circles, memoised by the planner
         self.rings_of = rings_of  # and their inner rings
+        self.passages_of = {} if passages_of is None else passages_of  # and their passage circles, by target
         self.graph = Graph()
         self.checker = MoveChecker(self.graph, clearance, k, goals, first_witness_m, memo or CertMemo())
         self.expansions = 0
@@ -137,7 +139,11 @@ class Search:
         if specs is None:
             specs = circles_for(o, self.k)
             self.circles_of[i] = specs
-        specs = specs + passage_circles(self.clr, i, o, self.k, self.target)
+        key = (i, *self.target)
+        passages = self.passages_of.get(key)
+        if passages is None:
+            passages = self.passages_of[key] = passage_circles(self.clr, i, o, self.k, self.target)
+        specs = specs + passages
         if specs:
             g.add(specs, i)
             ring = self.rings_of.get(i)
