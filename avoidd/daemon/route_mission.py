@@ -179,7 +179,8 @@ class DaemonRoute:
         where = f"route {e.reason.value} at t={e.t_s:.1f} s"
         if e.outcome is Outcome.PLANNED:
             log.info("%s: %s", where, e.message)
-            return [Say(INFO, "route", f"route {e.route_length_m:.0f} m ({e.reason.value})")]
+            narrow = f", margin {e.narrowed_margin_m:.1f} m" if e.narrowed_margin_m > 0.0 else ""
+            return [Say(INFO, "route", f"route {e.route_length_m:.0f} m ({e.reason.value}{narrow})")]
         if e.outcome is Outcome.KEPT:
             log.info("%s: %s", where, e.message)
             return []

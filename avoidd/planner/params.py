@@ -23,6 +23,8 @@ class PlannerParams:
     split_depth: how many times a piece whose witness changes side is halved (P4).
     max_expansions: the search's budget of expanded states per plan (P5).
     corridor_rc: the start-target corridor's half width, in r_c, whose obstacles seed the graph (P5).
+    margin_floor_m: the least margin a route may be planned with where its goal allows less than m (P3,
+    `goalmargin.py`; None: eps / 10).
     """
 
     margin_m: float | None = None
@@ -30,6 +32,7 @@ class PlannerParams:
     split_depth: int = 4
     max_expansions: int = 4000
     corridor_rc: float = 3.0
+    margin_floor_m: float | None = None
 
     def __post_init__(self) -> None:
         if self.margin_m is not None and not self.margin_m > 0.0:

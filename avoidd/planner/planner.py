@@ -18,13 +18,14 @@ True
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from shapely.geometry.base import BaseGeometry
 
 from avoidd.planner.candidates import ARRIVAL_KEEP, ARRIVAL_KEEP_RING, CircleSpec, InnerRing, arrival_circles
 from avoidd.planner.certmemo import CertMemo
 from avoidd.planner.clearance import Clearance
+from avoidd.planner.goalmargin import freest_goal, goal_margin
 from avoidd.planner.params import PlannerConstants, PlannerParams
 from avoidd.planner.reach import cut_off_proof, free_space, target_proof
 from avoidd.planner.route import Route
@@ -45,6 +46,7 @@ class _Memo:
     last: Search | None = None  # the last search, for its counters (benchmarks, logs)
     free: list[BaseGeometry] | None = None  # the free space's components, once a search failed (reach.py)
     certs: CertMemo = field(default_factory=CertMemo)  # what searches learnt of moves (certmemo.py)
+    narrow: dict[tuple[tuple[float, float], float], tuple[Planner | None, str]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -106,11 +108,38 @@ class Planner:
         """The shortest certified route from `start` (the state its first command acts from) to the target (P5).
 
         A `NoRoute` says whether no feasible route exists at all (`proven`, P7) or the search found none.
+        Where the margin m leaves no goal a witness can end on, but a smaller one does, the route is planned
+        again with the margin the goal allows (`goal_margin`, P3 "A goal nearer than the margin"); the
+        route says its margin (`Route.margin_m`).
         """
-        k = self.constants
         why = target_proof(self.world, self.limits, target, arrival_radius_m)
         if why is not None:
             return NoRoute(why, proven=True)
+        found = self._plan(start, target, arrival_radius_m)
+        if isinstance(found, Route) or found.proven:
+            return found
+        narrow, why_not = self._narrowed(target, arrival_radius_m)
+        if narrow is None:
+            return NoRoute(f"{found.reason}; {why_not}") if why_not else found
+        again = narrow._plan(start, target, arrival_radius_m)
+        if isinstance(again, Route):
+            return again
+        return found if not again.proven else again
+
+    def _narrowed(self, target: tuple[float, float], arrival_radius_m: float) -> tuple[Planner | None, str]:
+        """The planner of the margin the goal allows where it is below m and not below the floor, else None and
+        why not (memoised)."""
+        key = (target, arrival_radius_m)
+        memo = self._memo.narrow
+        if key not in memo:
+            m2, why_not = goal_margin(self, target, arrival_radius_m, GOAL_DISC_SHARE)
+            narrow = None if m2 is None else Planner(self.world, self.limits, replace(self.params, margin_m=m2))
+            memo[key] = (narrow, why_not)
+        return memo[key]
+
+    def _plan(self, start: VehicleState, target: tuple[float, float], arrival_radius_m: float) -> Route | NoRoute:
+        """One search with this planner's margin (P5)."""
+        k = self.constants
         reach = k.free_m + k.rho + arrival_radius_m  # the arrival circles' reach: farther obstacles do not matter
         d_t, which = self.point_clearance(target[0], target[1], reach)
         r_m = k.rc + k.eps
@@ -136,6 +165,8 @@ class Planner:
                 )
                 for j in range(GOAL_DISC_POINTS)
             ]
+            if not reachable:  # the disc's freest point too (goalmargin.py: where a narrowed margin ends)
+                goals.append(freest_goal(self, target, arrival_radius_m, GOAL_DISC_SHARE))
         if not goals:
             return self._unless_cut_off(
                 start,
@@ -157,7 +188,7 @@ class Planner:
         result = search.run(k.params.max_expansions)
         memo.last = search
         if isinstance(result, Route):
-            return result
+            return replace(result, margin_m=k.margin_m)
         return self._unless_cut_off(start, target, arrival_radius_m, result)
 
     def _unless_cut_off(

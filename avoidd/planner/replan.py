@@ -106,6 +106,7 @@ class PlanEvent(NamedTuple):
     outcome: Outcome
     route_length_m: float
     message: str
+    narrowed_margin_m: float = 0.0  # a route planned with the smaller margin its goal allowed (P3): that margin
 
 
 class ControllerState(NamedTuple):
@@ -208,7 +209,10 @@ class RouteController:
         assert isinstance(mission, RouteMission)
         if since >= rules.replan_period_s:
             w = where if where is not None else mission.where(eff)
-            off = w.distance_m > self._off_m or abs(wrap_angle(eff.heading_rad - w.heading_rad)) > rules.off_heading_rad
+            off_m = self._off_m
+            if rules.off_route_m is None and 0.0 < mission.route.margin_m < 2.0 * off_m:
+                off_m = 0.5 * mission.route.margin_m  # a route planned with the smaller margin its goal allowed (P3)
+            off = w.distance_m > off_m or abs(wrap_angle(eff.heading_rad - w.heading_rad)) > rules.off_heading_rad
             if off or avoiding:
                 return Reason.PUSHED
         if changed and since >= rules.refresh_period_s:
@@ -232,7 +236,9 @@ class RouteController:
         """The state after a plan from `eff` at `t_s` came to `result` (`valid`: the old route still holds)."""
         if isinstance(result, Route):
             outcome, phase = Outcome.PLANNED, TRANSITIONS[cs.phase][Outcome.PLANNED]
-            event = PlanEvent(t_s, reason, outcome, result.length_m, f"route of {result.length_m:.0f} m")
+            narrowed = self._narrowed(result)
+            message = f"route of {result.length_m:.0f} m{narrowed}"
+            event = PlanEvent(t_s, reason, outcome, result.length_m, message, result.margin_m if narrowed else 0.0)
             follow = RouteMission(result, self.limits)
             return ControllerState(phase, follow, cs.planner, result, t_s, (*cs.log, event))
         if cs.phase is Phase.FOLLOWING and valid and cs.route is not None and not result.proven:
@@ -248,6 +254,13 @@ class RouteController:
         elif not closed and not isinstance(mission, PointAndGo):
             mission = PointAndGo(self.target, self.limits, self.arrival_radius_m)
         return ControllerState(phase, mission, cs.planner, None, t_s, (*cs.log, event))
+
+    def _narrowed(self, route: Route) -> str:
+        """What a route planned with a smaller margin than the planner's says of it (P3), else nothing."""
+        m = self.params.constants(self.limits).margin_m
+        if 0.0 < route.margin_m < m * (1.0 - 1e-9):
+            return f", margin {route.margin_m:.1f} m (the goal allows no more than that; m = {m:.1f} m)"
+        return ""
 
     def _loiter_side(self, planner: Planner, eff: VehicleState) -> int:
         """The side whose maneuver centre is farther from every obstacle."""

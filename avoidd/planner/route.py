@@ -102,6 +102,7 @@ class Route:
 
     certified_m: every point has a maneuver centre at least this far from every obstacle (r_c + eps
     + m), but for the first move, certified at first_move_m (at most that: what the start had, P7).
+    margin_m: the m it was certified with (the planner's, or the smaller one its goal allowed, P3).
     """
 
     pieces: tuple[Piece, ...]
@@ -110,6 +111,7 @@ class Route:
     length_m: float = 0.0
     certified_m: float = 0.0
     first_move_m: float = 0.0
+    margin_m: float = 0.0
 
     @staticmethod
     def of(
