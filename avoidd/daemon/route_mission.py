@@ -31,12 +31,14 @@ from __future__ import annotations
 import logging
 import threading
 import time
+from collections.abc import Callable
+from dataclasses import replace
 from typing import Any
 
 from avoidd.daemon.announce import CRITICAL, INFO, WARNING, Say
 from avoidd.daemon.control import Controller
 from avoidd.daemon.tick_values import TickReport
-from avoidd.planner.params import PlannerParams
+from avoidd.planner.params import TURN_HEADROOM, PlannerParams, turn_radius_factor_for
 from avoidd.planner.pilot import PlanRequest, RoutePilot
 from avoidd.planner.replan import Outcome, PlanEvent
 from avoidd.planner.route import Route
@@ -45,6 +47,7 @@ from avoidd.vehicle import arc
 
 log = logging.getLogger("avoidd.route")
 
+VehicleLimit = Callable[[], tuple[float, str] | None]  # the vehicle's own turn-rate limit and why, once known
 RETUNE_SETTLE_S = 2.0  # looser limits (epsilon returning) reach the pilot once unchanged this long
 
 
@@ -75,16 +78,26 @@ class _Plan:
 class DaemonRoute:
     """The route mission of one daemon flight (docs/planner.md, "The daemon")."""
 
-    def __init__(self, c: Controller, mapping: Any = None, params: PlannerParams | None = None) -> None:
+    def __init__(
+        self,
+        c: Controller,
+        mapping: Any = None,
+        params: PlannerParams | None = None,
+        vehicle_limit: VehicleLimit | None = None,
+    ) -> None:
         """`c`: the flight's controller (its target, arrival radius, world, limits); `mapping`: the shadow mapping
         whose knowledge the world is (None: the world is the real one, so a proven NoRoute is the truth);
-        `params`: the planner's (None: its defaults)."""
+        `params`: the planner's (None: its defaults); `vehicle_limit`: the vehicle's own turn-rate limit as its
+        autopilot's parameters give it (`Tuning.turn_limit`; None when it has none), which sets the routes' turn
+        radius factor (`turn_radius_factor_for`, P6 "Headroom")."""
         assert c.cfg.target is not None, "mission: route has a target (the configuration's rule)"
         self.world = c.world
         self.limits = self.seen_limits = c.supervisor.limits
         self.seen_since_s = 0.0
         self.configured_eps_m = c.watch.configured_m  # the margin the proofs of no route are judged at
-        self.pilot = RoutePilot(self.limits, c.cfg.target, c.arrival_radius_m, c.world, mapping, params)
+        self.params = params or PlannerParams()
+        self.vehicle_limit = vehicle_limit
+        self.pilot = RoutePilot(self.limits, c.cfg.target, c.arrival_radius_m, c.world, mapping, self.params)
         self.started = False
         self.running: _Plan | None = None
         self.said = 0  # the pilot's plan events already said
@@ -128,6 +141,17 @@ class DaemonRoute:
         lim = c.supervisor.limits
         if lim != self.seen_limits:
             self.seen_limits, self.seen_since_s = lim, now_s
+        found = self.vehicle_limit() if self.vehicle_limit is not None else None
+        f = turn_radius_factor_for(lim.max_turn_rate_rad_s, None if found is None else found[0])
+        if f != self.params.turn_radius_factor:
+            self.params = replace(self.params, turn_radius_factor=f)
+            log.info(
+                "routes turn on circles of %.3f r_c: %.0f %% of the vehicle's own turn limit left to the follower (%s)",
+                f, 100.0 * TURN_HEADROOM, found[1] if found is not None else "none known",
+            )  # fmt: skip
+            self.limits = lim
+            self.pilot.retune(lim, self.params)
+            return
         if lim == self.limits:
             return
         stricter = (
@@ -204,6 +228,6 @@ class DaemonRoute:
         return [] if again else [Say(CRITICAL, "route", "target unreachable: loitering")]
 
 
-def route_for(c: Controller, mapping: Any = None) -> DaemonRoute | None:
-    """The flight's route mission (None unless ``mission: route``)."""
-    return DaemonRoute(c, mapping) if c.cfg.mission == "route" else None
+def route_for(c: Controller, mapping: Any = None, vehicle_limit: VehicleLimit | None = None) -> DaemonRoute | None:
+    """The flight's route mission (None unless ``mission: route``); `vehicle_limit` as `DaemonRoute` takes it."""
+    return DaemonRoute(c, mapping, vehicle_limit=vehicle_limit) if c.cfg.mission == "route" else None

@@ -329,7 +329,7 @@ class Service:
         self.controller = c = await self._make_controller()
         # mission: route, its plans off the tick (route_mission.py); the object-level mapping gives it the optimistic
         # world, a range sensor's knowledge is planned on as it is (and proves no absence of a route)
-        self.route = route = route_for(c, getattr(self.sensing, "mapping", self.sensing))
+        self.route = route = route_for(c, getattr(self.sensing, "mapping", self.sensing), self.tuning.turn_limit)
         self.reporter.start(self.clock.now_s())
         while True:
             await self.slots.tick_woken()

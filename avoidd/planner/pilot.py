@@ -155,11 +155,13 @@ class RoutePilot:
         if cs.route is not None and cs.route is not prev.route:
             self.routes.append(cs.route)
 
-    def retune(self, limits: VehicleLimits) -> None:
-        """New vehicle limits (a lower turn-rate limit, a widened margin): plan again against them."""
+    def retune(self, limits: VehicleLimits, params: PlannerParams | None = None) -> None:
+        """New vehicle limits (a lower turn-rate limit, a widened margin) or planner parameters (a turn radius factor
+        for a vehicle at its own turn limit): plan again against them."""
         c = self.controller
-        self.controller = RouteController(limits, c.target, c.arrival_radius_m, c.params, c.rules, c.exact_world)
-        planner = Planner(self.state.planner.world, limits, c.params)
+        p = c.params if params is None else params
+        self.controller = RouteController(limits, c.target, c.arrival_radius_m, p, c.rules, c.exact_world)
+        planner = Planner(self.state.planner.world, limits, p)
         self.state = self.state._replace(planner=planner, changed=True, stale=True, last_plan_s=-1e9)
 
     def _request(self, eff: VehicleState, t_s: float, reason: Reason) -> PlanRequest:
