@@ -44,6 +44,17 @@ def freest_goal(
     return (target[0] + r * dx / dn, target[1] + r * dy / dn)
 
 
+def no_goal_holds(planner: Planner, goals: list[tuple[float, float]]) -> bool:
+    """No goal can end a route certified with the planner's margin m: each is nearer an obstacle than eps + m + tol / 2.
+
+    Necessary for any route, whatever its last move: the certificate asks the witness at the goal for R + m + tol / 2
+    (P4's outer copies), and the witness lies r_c from the goal, so at most clr(g) + r_c from the obstacles.
+    """
+    k = planner.constants
+    need = k.eps + k.margin_m + 0.5 * k.tol
+    return all(planner.point_clearance(x, y, need + 1.0)[0] < need for x, y in goals)
+
+
 def goal_margin(
     planner: Planner, target: tuple[float, float], arrival_radius_m: float, share: float
 ) -> tuple[float | None, str]:

@@ -25,7 +25,7 @@ from shapely.geometry.base import BaseGeometry
 from avoidd.planner.candidates import ARRIVAL_KEEP, ARRIVAL_KEEP_RING, CircleSpec, InnerRing, arrival_circles
 from avoidd.planner.certmemo import CertMemo
 from avoidd.planner.clearance import Clearance
-from avoidd.planner.goalmargin import freest_goal, goal_margin
+from avoidd.planner.goalmargin import freest_goal, goal_margin, no_goal_holds
 from avoidd.planner.params import PlannerConstants, PlannerParams
 from avoidd.planner.reach import cut_off_proof, free_space, target_proof
 from avoidd.planner.route import Route
@@ -46,7 +46,7 @@ class _Memo:
     last: Search | None = None  # the last search, for its counters (benchmarks, logs)
     free: list[BaseGeometry] | None = None  # the free space's components, once a search failed (reach.py)
     certs: CertMemo = field(default_factory=CertMemo)  # what searches learnt of moves (certmemo.py)
-    narrow: dict[tuple[tuple[float, float], float], tuple[Planner | None, str]] = field(default_factory=dict)
+    narrow: dict[tuple[tuple[float, float], float], tuple[Planner | None, str, bool]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -115,27 +115,53 @@ class Planner:
         why = target_proof(self.world, self.limits, target, arrival_radius_m)
         if why is not None:
             return NoRoute(why, proven=True)
-        found = self._plan(start, target, arrival_radius_m)
-        if isinstance(found, Route) or found.proven:
-            return found
-        narrow, why_not = self._narrowed(target, arrival_radius_m)
+        narrow, why_not, hopeless = self._narrowed(target, arrival_radius_m)
+        if narrow is not None and hopeless:  # the search with m is skipped: it can only fail, slowly
+            found = NoRoute(f"no goal can end a route with the margin m = {self.constants.margin_m:.2f} m")
+        else:
+            first = self._plan(start, target, arrival_radius_m)
+            if isinstance(first, Route) or first.proven:
+                return first
+            found = first
         if narrow is None:
             return NoRoute(f"{found.reason}; {why_not}") if why_not else found
         again = narrow._plan(start, target, arrival_radius_m)
-        if isinstance(again, Route):
+        if isinstance(again, Route) or again.proven:
             return again
-        return found if not again.proven else again
+        return NoRoute(
+            f"{found.reason}; with the margin the goal allows, {narrow.constants.margin_m:.2f} m: {again.reason}"
+        )
 
-    def _narrowed(self, target: tuple[float, float], arrival_radius_m: float) -> tuple[Planner | None, str]:
+    def _narrowed(self, target: tuple[float, float], arrival_radius_m: float) -> tuple[Planner | None, str, bool]:
         """The planner of the margin the goal allows where it is below m and not below the floor, else None and
-        why not (memoised)."""
+        why not; and whether no goal can end a route with m at all (`no_goal_holds`). Memoised."""
         key = (target, arrival_radius_m)
         memo = self._memo.narrow
         if key not in memo:
             m2, why_not = goal_margin(self, target, arrival_radius_m, GOAL_DISC_SHARE)
             narrow = None if m2 is None else Planner(self.world, self.limits, replace(self.params, margin_m=m2))
-            memo[key] = (narrow, why_not)
+            hopeless = no_goal_holds(self, self._goals(target, arrival_radius_m, True))
+            memo[key] = (narrow, why_not, hopeless)
         return memo[key]
+
+    def _goals(
+        self, target: tuple[float, float], arrival_radius_m: float, reachable: bool
+    ) -> list[tuple[float, float]]:
+        """The goals (P3): the target where it can be witnessed, the arrival disc's points at GOAL_DISC_SHARE of its
+        radius, and, where the target cannot be, the disc's freest point (goalmargin.py)."""
+        goals: list[tuple[float, float]] = [target] if reachable else []
+        if arrival_radius_m > 0.0:
+            r = GOAL_DISC_SHARE * arrival_radius_m
+            goals += [
+                (
+                    target[0] + r * math.cos(2 * math.pi * j / GOAL_DISC_POINTS),
+                    target[1] + r * math.sin(2 * math.pi * j / GOAL_DISC_POINTS),
+                )
+                for j in range(GOAL_DISC_POINTS)
+            ]
+            if not reachable:
+                goals.append(freest_goal(self, target, arrival_radius_m, GOAL_DISC_SHARE))
+        return goals
 
     def _plan(self, start: VehicleState, target: tuple[float, float], arrival_radius_m: float) -> Route | NoRoute:
         """One search with this planner's margin (P5)."""
@@ -156,17 +182,7 @@ class Planner:
         reachable = d_t >= k.eps + k.margin_m + k.tol
         # Arriving is entering the arrival disc: its points at GOAL_DISC_SHARE of its radius are goals too, so
         # the route is the shortest into the disc (over an obstacle's corner beside the target, say).
-        goals: list[tuple[float, float]] = [target] if reachable else []
-        if arrival_radius_m > 0.0:
-            goals += [
-                (
-                    target[0] + GOAL_DISC_SHARE * arrival_radius_m * math.cos(2 * math.pi * j / GOAL_DISC_POINTS),
-                    target[1] + GOAL_DISC_SHARE * arrival_radius_m * math.sin(2 * math.pi * j / GOAL_DISC_POINTS),
-                )
-                for j in range(GOAL_DISC_POINTS)
-            ]
-            if not reachable:  # the disc's freest point too (goalmargin.py: where a narrowed margin ends)
-                goals.append(freest_goal(self, target, arrival_radius_m, GOAL_DISC_SHARE))
+        goals = self._goals(target, arrival_radius_m, reachable)
         if not goals:
             return self._unless_cut_off(
                 start,
