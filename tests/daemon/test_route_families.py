@@ -7,8 +7,9 @@ or the fitted plane (22 m/s, 0.25 rad/s, T_d = 0.5 s, tick 25 Hz), epsilon `auto
 refuse once scaled (theorem 3's separation with the new epsilon) is replaced by the next seed, as `family`
 does. Each world: headless arrives, and the MAVLink flight arrives within 1.25 x the headless time + 10 s,
 no collision by the swept check of the emulator's trajectory, every setpoint within omega_max.
-``AVOIDD_ALL_FAMILIES=1`` flies four seeds of each family and vehicle (the default: four worlds, lean); five
-close_target worlds are known not to arrive over MAVLink (`KNOWN`, xfail with the reason).
+``AVOIDD_ALL_FAMILIES=1`` flies four seeds of each family and vehicle (the default: four worlds and one
+close_target world that used to fail, lean); one close_target world is known not to arrive over MAVLink
+(`KNOWN`, xfail with the reason).
 """
 
 from __future__ import annotations
@@ -80,18 +81,20 @@ def _options(vtype: str) -> dict[str, Any]:
     return {"vehicle_type": "plane", **{k: SHIPPED[k] for k in ("rates", "setpoint", "failsafe", "conformance")}}
 
 
-# Known not to arrive over MAVLink (AVOIDD_ALL_FAMILIES=1 only; measured, docs/planner.md P10). Targets within a few
-# eps of an obstacle: where the planner finds no certified route (headless too: P5's incompleteness), point-and-go
-# arrives on the ideal plant only; where it does, the fitted copter's departures widen epsilon near the target
-# (5.4 -> 18.4 m) until the supervisor no longer lets it within the arrival radius.
-NO_ROUTE = "the planner finds no certified route (headless too); point-and-go arrives on the ideal plant only"
+# Known not to arrive over MAVLink (AVOIDD_ALL_FAMILIES=1 only; measured, docs/planner.md P3 and P10). The plane's
+# seed 1: the target 8.9 m from a disc of 91.6 m, a = 8.8 m, eps 17.16 m: the disc's points at 0.9 a are 16.9 m from
+# the disc, less than eps, and only its rim (17.7 m) has room beyond eps, 0.54 m; no route is planned (the margin it
+# would allow is below the floor eps / 10), point-and-go arrives on the ideal plant only (55 s headless), and over
+# MAVLink the conformance watch's widened epsilon keeps it out (not arrived in 79 s, 3 of 3 runs).
 KNOWN = {
-    ("close_target", "copter", 1): NO_ROUTE + " (headless plans one after 30 s)",
-    ("close_target", "copter", 3): "epsilon widened 5.4 -> 18.4 m near the target: the supervisor keeps it out",
-    ("close_target", "plane", 1): NO_ROUTE,
-    ("close_target", "plane", 2): NO_ROUTE + " (arrived over MAVLink in 1 of 3 runs)",
-    ("close_target", "plane", 3): NO_ROUTE,
+    ("close_target", "plane", 1): "the arrival disc has 0.54 m beyond eps at its rim: no route with the margin "
+    "floor, point-and-go arrives on the ideal plant only",
 }
+# One close_target world that used to fail, in the default run: the copter's seed 1 flies a route planned with the
+# margin its goal allows (1.3 m of m = 2.7 m; before, no route and point-and-go), 30 s flown, about 5 s of wall time.
+DEFAULT_EXTRA = [("close_target", "copter", 1)]
+if not ALL:
+    CASES += DEFAULT_EXTRA
 CASES = [pytest.param(*c, marks=pytest.mark.xfail(reason=KNOWN[c], strict=False)) if c in KNOWN else c for c in CASES]
 
 
