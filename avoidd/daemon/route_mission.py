@@ -87,16 +87,19 @@ class DaemonRoute:
     ) -> None:
         """`c`: the flight's controller (its target, arrival radius, world, limits); `mapping`: the shadow mapping
         whose knowledge the world is (None: the world is the real one, so a proven NoRoute is the truth);
-        `params`: the planner's (None: its defaults); `vehicle_limit`: the vehicle's own turn-rate limit as its
-        autopilot's parameters give it (`Tuning.turn_limit`; None when it has none), which sets the routes' turn
-        radius factor (`turn_radius_factor_for`, P6 "Headroom")."""
+        `params`: the planner's (None: its defaults, but for the routes' turn radius factor, which leaves the
+        follower headroom on a real vehicle: `turn_radius_factor_for`, P6 "Headroom"); `vehicle_limit`: the
+        vehicle's own turn-rate limit as its autopilot's parameters give it (`Tuning.turn_limit`; None when it has
+        none), which that factor follows."""
         assert c.cfg.target is not None, "mission: route has a target (the configuration's rule)"
         self.world = c.world
         self.limits = self.seen_limits = c.supervisor.limits
         self.seen_since_s = 0.0
         self.configured_eps_m = c.watch.configured_m  # the margin the proofs of no route are judged at
-        self.params = params or PlannerParams()
         self.vehicle_limit = vehicle_limit
+        f = turn_radius_factor_for(self.limits.max_turn_rate_rad_s, None)
+        self.params = params or PlannerParams(turn_radius_factor=f)
+        self.tuned = params is None  # the factor follows the limits (not where the caller chose the parameters)
         self.pilot = RoutePilot(self.limits, c.cfg.target, c.arrival_radius_m, c.world, mapping, self.params)
         self.started = False
         self.running: _Plan | None = None
@@ -143,11 +146,11 @@ class DaemonRoute:
             self.seen_limits, self.seen_since_s = lim, now_s
         found = self.vehicle_limit() if self.vehicle_limit is not None else None
         f = turn_radius_factor_for(lim.max_turn_rate_rad_s, None if found is None else found[0])
-        if f != self.params.turn_radius_factor:
+        if self.tuned and f != self.params.turn_radius_factor:
             self.params = replace(self.params, turn_radius_factor=f)
             log.info(
-                "routes turn on circles of %.3f r_c: %.0f %% of the vehicle's own turn limit left to the follower (%s)",
-                f, 100.0 * TURN_HEADROOM, found[1] if found is not None else "none known",
+                "routes turn on circles of %.3f r_c: %.0f %% of the turn-rate limit left to the follower (%s)",
+                f, 100.0 * TURN_HEADROOM, found[1] if found is not None else f"omega_max {lim.max_turn_rate_rad_s:g}",
             )  # fmt: skip
             self.limits = lim
             self.pilot.retune(lim, self.params)

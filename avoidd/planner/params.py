@@ -17,17 +17,19 @@ TURN_HEADROOM = 0.1  # the share of the vehicle's own turn-rate limit a route's 
 
 
 def turn_radius_factor_for(omega_max_rad_s: float, vehicle_limit_rad_s: float | None) -> float:
-    """rho_p / r_c for a vehicle whose own turn-rate limit (its autopilot's: WPNAV_ACCEL / U on ArduCopter) is
-    `vehicle_limit_rad_s` (docs/planner.md, P6 "Headroom"): the route's tightest arcs ask U / rho_p <= (1 - h)
-    omega_vehicle, h = TURN_HEADROOM, so f = max(1, omega_max / ((1 - h) omega_vehicle)); 1 where it is unknown.
+    """rho_p / r_c for a real vehicle (docs/planner.md, P6 "Headroom"): the follower is clamped at omega_max, and the
+    vehicle's own turn-rate limit (its autopilot's: WPNAV_ACCEL / U on ArduCopter) may be lower; the route's
+    tightest arcs ask U / rho_p <= (1 - h) min(omega_max, omega_vehicle), h = TURN_HEADROOM, so
+    f = omega_max / ((1 - h) min(omega_max, omega_vehicle)) (omega_vehicle unknown: omega_max).
 
     >>> f = turn_radius_factor_for
-    >>> round(f(0.25, 0.25), 4), f(0.25, 0.956), f(0.25, None)
-    (1.1111, 1.0, 1.0)
+    >>> round(f(0.25, 0.25), 4), round(f(0.25, 0.956), 4), round(f(0.25, None), 4), round(f(0.25, 0.2), 4)
+    (1.1111, 1.1111, 1.1111, 1.3889)
     """
-    if vehicle_limit_rad_s is None or not vehicle_limit_rad_s > 0.0:
-        return 1.0
-    return max(1.0, omega_max_rad_s / ((1.0 - TURN_HEADROOM) * vehicle_limit_rad_s))
+    limit = omega_max_rad_s
+    if vehicle_limit_rad_s is not None and 0.0 < vehicle_limit_rad_s < limit:
+        limit = vehicle_limit_rad_s
+    return omega_max_rad_s / ((1.0 - TURN_HEADROOM) * limit)
 
 
 @dataclass(frozen=True, slots=True)

@@ -26,6 +26,7 @@ from avoidd.daemon.tick_values import TickReport
 from avoidd.errors import InputError
 from avoidd.planner import PlannerParams
 from avoidd.planner.follower import Loiter, RouteMission
+from avoidd.planner.route import Arc
 from avoidd.supervisor.mission import PointAndGo
 from avoidd.vehicle import VehicleState
 from avoidd.world import KnownWorld
@@ -103,9 +104,30 @@ def test_the_plan_runs_off_the_tick_and_the_route_is_flown_from_the_next_tick(
     route.running.thread.join()
     says = fly_ticks(c, route, 1)
     assert isinstance(c.supervisor.mission, RouteMission) and route.phase == "following"
-    assert [(s.severity, s.text) for s in says] == [(INFO, "route 468 m (start)")]
-    assert "route start at t=0.0 s: route of 468 m" in caplog.text
+    assert [(s.severity, s.text) for s in says] == [(INFO, "route 469 m (start)")]
+    assert "route start at t=0.0 s: route of 469 m" in caplog.text
     assert len(route.plan_wall_s) == 1 and route.plan_wall_s[0] > 0.0
+
+
+def test_the_routes_leave_the_follower_headroom_of_the_turn_limit(caplog: pytest.LogCaptureFixture) -> None:
+    """docs/planner.md, P6 "Headroom": the daemon's routes turn on circles of omega_max / (0.9 min(omega_max,
+    omega_vehicle)) r_c, following the vehicle's own limit once its autopilot gives it."""
+    caplog.set_level(logging.INFO, logger="avoidd.route")
+    cfg = config(U_TRAP)
+    c = Controller(cfg, cfg.scenario.world(), cfg.limits())
+    lim = c.supervisor.limits
+    known: list[tuple[float, str]] = []
+    route = route_for(c, None, lambda: known[0] if known else None)
+    assert route is not None and route.params.turn_radius_factor == pytest.approx(1.0 / 0.9)
+    fly_ticks(c, route, 2)  # the first plan, adopted at the second tick
+    pieces = route.pilot.routes[-1].pieces
+    # (the first move may start on the supervisor's own maneuver circle, of r_c: P3 "Start")
+    radii = {round(p.radius_m / lim.turn_radius_m, 6) for p in pieces[1:] if isinstance(p, Arc)}
+    assert radii == {round(1.0 / 0.9, 6)}, radii
+    known.append((0.8 * lim.max_turn_rate_rad_s, "omega_max <= WPNAV_ACCEL = 200 at U = 10 m/s"))
+    fly_ticks(c, route, 1, k0=2)
+    assert route.params.turn_radius_factor == pytest.approx(1.0 / (0.9 * 0.8))
+    assert "routes turn on circles of 1.389 r_c" in caplog.text and "WPNAV_ACCEL = 200" in caplog.text
 
 
 def test_where_the_search_finds_no_route_it_flies_point_and_go_and_says_so(caplog: pytest.LogCaptureFixture) -> None:
