@@ -157,6 +157,7 @@ class SimulationResult:
         fallbacks = sum(p.outcome.value == "no_route" for p in self.plans)
         return {
             "route_length_m": round(first, 3) if first is not None else None,
+            "route_margin_m": round(self.routes[0].margin_m, 3) if self.routes else None,  # m, or what the goal allowed
             "flown_m": round(flown, 3),
             "detour_vs_route": round(flown / first, 6) if first else None,
             "detour_vs_straight": round(flown / straight_m, 6) if straight_m > 0 else None,

@@ -69,6 +69,7 @@ def test_the_narrowed_route_is_flown_from_the_start_and_arrives(vtype: str, seed
     assert len(result.routes) == 1 and not result.plans[1:], result.plans
     route = result.routes[0]
     assert "margin" in result.plans[0].message and result.plans[0].narrowed_margin_m == route.margin_m
+    assert result.summary()["route_margin_m"] == round(route.margin_m, 3)
     assert not any(m.avoiding for m in result.trajectory.mode)
     clearance = assert_no_collision(sc, result.trajectory)
     assert clearance >= sc.limits.tolerance_m + 0.5 * route.margin_m
