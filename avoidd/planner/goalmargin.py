@@ -19,10 +19,23 @@ following the vehicle cannot keep; the supervisor stays the safety filter either
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import Protocol
 
-if TYPE_CHECKING:
-    from avoidd.planner.planner import Planner
+from avoidd.planner.params import PlannerConstants
+from avoidd.world import KnownWorld
+
+
+class Planner(Protocol):
+    """What is measured here of a planner (`avoidd.planner.planner.Planner`)."""
+
+    @property
+    def constants(self) -> PlannerConstants: ...
+
+    @property
+    def world(self) -> KnownWorld: ...
+
+    def point_clearance(self, x: float, y: float, reach_m: float) -> tuple[float, int]: ...
+
 
 NEED = 1.75  # clr(g) >= eps + NEED m for a goal to end a route with margin m (above)
 
