@@ -13,6 +13,24 @@ from dataclasses import dataclass
 from avoidd.errors import InputError
 from avoidd.vehicle import VehicleLimits
 
+TURN_HEADROOM = 0.1  # the share of the vehicle's own turn-rate limit a route's tightest arc leaves the follower (P6)
+
+
+def turn_radius_factor_for(omega_max_rad_s: float, vehicle_limit_rad_s: float | None) -> float:
+    """rho_p / r_c for a real vehicle (docs/planner.md, P6 "Headroom"): the follower is clamped at omega_max, and the
+    vehicle's own turn-rate limit (its autopilot's: WPNAV_ACCEL / U on ArduCopter) may be lower; the route's
+    tightest arcs ask U / rho_p <= (1 - h) min(omega_max, omega_vehicle), h = TURN_HEADROOM, so
+    f = omega_max / ((1 - h) min(omega_max, omega_vehicle)) (omega_vehicle unknown: omega_max).
+
+    >>> f = turn_radius_factor_for
+    >>> round(f(0.25, 0.25), 4), round(f(0.25, 0.956), 4), round(f(0.25, None), 4), round(f(0.25, 0.2), 4)
+    (1.1111, 1.1111, 1.1111, 1.3889)
+    """
+    limit = omega_max_rad_s
+    if vehicle_limit_rad_s is not None and 0.0 < vehicle_limit_rad_s < limit:
+        limit = vehicle_limit_rad_s
+    return omega_max_rad_s / ((1.0 - TURN_HEADROOM) * limit)
+
 
 @dataclass(frozen=True, slots=True)
 class PlannerParams:
@@ -23,6 +41,8 @@ class PlannerParams:
     split_depth: how many times a piece whose witness changes side is halved (P4).
     max_expansions: the search's budget of expanded states per plan (P5).
     corridor_rc: the start-target corridor's half width, in r_c, whose obstacles seed the graph (P5).
+    margin_floor_m: the least margin a route may be planned with where its goal allows less than m (P3,
+    `goalmargin.py`; None: eps / 10).
     """
 
     margin_m: float | None = None
@@ -30,6 +50,7 @@ class PlannerParams:
     split_depth: int = 4
     max_expansions: int = 4000
     corridor_rc: float = 3.0
+    margin_floor_m: float | None = None
 
     def __post_init__(self) -> None:
         if self.margin_m is not None and not self.margin_m > 0.0:
