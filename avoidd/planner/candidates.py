@@ -22,6 +22,7 @@ vertex circles, give no other way to turn onto that heading.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 
@@ -223,18 +224,23 @@ def passage_circles(
         if not others:
             return []  # alone: no passage beside it
     out: list[CircleSpec] = []
-    for fx, fy, ux, uy in lineups(o, k):
-        near = [j for j in world.near(fx, fy, reach) if j != i]
-        passage = any(world.obstacles[j].distance(fx, fy) < reach for j in near)
-        if not (passage or by_target and math.hypot(fx - tx, fy - ty) < reach):
-            continue
-        out += [(fx, fy, k.rho, 1), (fx, fy, k.rho, -1)]
-        if ux == 0.0 and uy == 0.0:
-            continue
-        for d in (k.rc, 2.0 * k.rc):
-            cx, cy = fx - d * ux, fy - d * uy
-            if all(world.obstacles[j].distance(cx, cy) >= k.free_m for j in world.near(cx, cy, k.free_m)):
-                out += [(cx, cy, k.rho, 1), (cx, cy, k.rho, -1)]
+    # Where routes turn on rho_p > r_c (the daemon's headroom, P6), a free circle's inner witness is a circle of
+    # radius rho_p - r_c, which a passage's strip (w - 2 (R + m) wide) may not hold: the passage's circles of radius
+    # r_c (a stationary inner witness) are offered too, so a passage open to the vehicle stays open to the route.
+    ks = [k] if k.rho <= k.rc else [k, dataclasses.replace(k, rho=k.rc, free_m=k.free_m - (k.rho - k.rc))]
+    for kk in ks:
+        for fx, fy, ux, uy in lineups(o, kk):
+            near = [j for j in world.near(fx, fy, reach) if j != i]
+            passage = any(world.obstacles[j].distance(fx, fy) < reach for j in near)
+            if not (passage or by_target and math.hypot(fx - tx, fy - ty) < reach):
+                continue
+            out += [(fx, fy, kk.rho, 1), (fx, fy, kk.rho, -1)]
+            if ux == 0.0 and uy == 0.0:
+                continue
+            for d in (kk.rc, 2.0 * kk.rc):
+                cx, cy = fx - d * ux, fy - d * uy
+                if all(world.obstacles[j].distance(cx, cy) >= kk.free_m for j in world.near(cx, cy, kk.free_m)):
+                    out += [(cx, cy, kk.rho, 1), (cx, cy, kk.rho, -1)]
     return out
 
 

@@ -16,7 +16,7 @@ from avoidd.geometry.obstacles import Circle, Polygon
 from avoidd.offline.trapgen import family
 from avoidd.offline.worldgen import VEHICLES, random_valid_scenario
 from avoidd.planner import NoRoute, Planner, PlannerParams, Route
-from avoidd.vehicle import VehicleState, arc
+from avoidd.vehicle import VehicleLimits, VehicleState, arc
 from avoidd.world import KnownWorld
 from tests.common import THESIS
 from tests.planner.checks import assert_flyable, least_witness_m
@@ -70,6 +70,24 @@ def test_a_passage_just_wider_than_two_maneuver_radii_is_flown_through() -> None
     assert isinstance(route, Route)
     straight = math.hypot(sc.target[0] - sc.start.x_m, sc.target[1] - sc.start.y_m)
     assert route.length_m < 1.1 * straight
+
+
+@pytest.mark.parametrize("label", ["copter", "plane"])
+def test_a_passage_stays_open_to_routes_that_turn_with_headroom(label: str) -> None:
+    """The daemon's routes turn on rho_p = 1.111 r_c (P6, headroom): the passage's circles of radius r_c are offered
+    too (P3), so the fitted copter's and ArduPlane's passages (their own eps) are flown through, not round."""
+    speed, delay, step = (10.0, 0.4, 0.02) if label == "copter" else (22.0, 0.5, 0.04)
+    lim = VehicleLimits(speed, 0.25, delay, step, VehicleLimits.default_tolerance_m(speed, delay, step))
+    doc, sc = family("passage", 0, label, lim)
+    eff = arc(sc.start, 0.0, lim.delay_s, lim.speed_m_s)
+    planner = Planner(sc.world(), lim, PlannerParams(turn_radius_factor=1.0 / 0.9))
+    route = planner.plan(eff, sc.target, sc.arrival_radius_m)
+    assert isinstance(route, Route), route
+    straight = math.hypot(sc.target[0] - sc.start.x_m, sc.target[1] - sc.start.y_m)
+    assert route.length_m < 1.05 * straight
+    assert_flyable(route, lim)
+    least = least_witness_m(route, sc.obstacles, lim, step_m=0.02 * lim.turn_radius_m)
+    assert least >= planner.constants.witness_m - 1e-6
 
 
 def test_a_u_trap_is_planned_round_not_into() -> None:
