@@ -172,8 +172,8 @@ def demand(
             return Demand(0.0, u) if flavour.is_plane else Demand(0.0, 0.0)
         if sp.heading_rad is not None:
             cap = min(sp.max_turn_rate_rad_s or limits.max_turn_rate_rad_s, limits.max_turn_rate_rad_s)
-            return Demand(_steer(pose, sp.heading_rad, cap), u)
-        return Demand(clamp_turn_rate(sp.turn_rate_rad_s, limits), u)
+            return Demand(_steer(pose, sp.heading_rad, cap), u, sp.received_s)
+        return Demand(clamp_turn_rate(sp.turn_rate_rad_s, limits), u, sp.received_s)
     if mode in (Mode.HOLD, Mode.LOITER):
         return _hold(flavour, limits)
     if mode is Mode.AUTO:

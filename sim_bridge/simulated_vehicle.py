@@ -206,6 +206,28 @@ class SimulatedVehicle:
             if self._k % self.substeps == 0:
                 self._rows.append(self._row())
 
+    def kinematics_at(self, t_s: float) -> Kinematics:
+        """The vehicle at `t_s`, between its last physics step (`time_s`) and the next, without stepping it.
+
+        What the telemetry reports at `t_s`, as an autopilot's estimator predicts its state to the time it
+        sends it (ArduPilot's EKF output predictor): the ideal unicycle flown exactly from its last step
+        (its delay line and setpoints included, eq. 3.22), the fitted airframes extrapolated by their ground
+        velocity and heading rate (second order in the step: U omega dt^2 / 2, 0.1 mm at 22 m/s). The last
+        step's pose reported at `t_s` lagged its stamp by up to one physics step (docs/timing.md)."""
+        k = self.kinematics
+        dt = t_s - self.time_s
+        if abs(dt) <= 1e-9:
+            return k
+        if dt > 0.0 and isinstance(self.airframe, IdealAirframe):
+            sc, now = self.scenario, self.time_s
+            ctx = Context(self.autopilot, self.flavour, now, t_s, self.limits, sc.target, self._home(),
+                          sc.arrival_radius_m)  # fmt: skip
+            return self.airframe.step(dt, ctx).kinematics
+        p = k.pose
+        pose = VehicleState(p.x_m + k.v_east_m_s * dt, p.y_m + k.v_north_m_s * dt,
+                            p.heading_rad + k.turn_rate_rad_s * dt)  # fmt: skip
+        return k._replace(pose=pose, altitude_m=k.altitude_m + k.climb_m_s * dt)
+
     # -- commands (core frame, SI) ------------------------------------------------------------------
     def command_turn_rate(self, now_s: float, turn_rate_rad_s: float) -> bool:
         """A turn-rate setpoint (CCW positive); True if taken (GUIDED and armed)."""
@@ -264,7 +286,9 @@ class SimulatedVehicle:
         self._waiting = False
         k = self.kinematics
         if k.speed_m_s == 0.0 and k.pose == self.start_pose:
-            self._t0_s, self._k = now_s, 0
+            # on a whole millisecond (at most 1 ms before now): the telemetry's time_boot_ms of a
+            # physics step is then exact, not rounded, when the step is a whole number of ms
+            self._t0_s, self._k = math.floor(now_s * 1000.0 + 1e-6) / 1000.0, 0
             if isinstance(self.airframe, WindyAirframe):
                 self.airframe = self.airframe.restarted(now_s)
             self._rows = [self._row()]

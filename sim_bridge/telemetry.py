@@ -5,6 +5,12 @@ from north, the core's heading counter-clockwise from east; a positive MAVLink
 yaw rate is a right turn, a negative core turn rate. `Telemetry.send(name, now_s)`
 encodes one message by its name into the link's pymavlink codec.
 
+Time: ATTITUDE, LOCAL_POSITION_NED and GLOBAL_POSITION_INT carry the vehicle's state at their stamp
+(time_boot_ms, whole milliseconds, truncated as an autopilot's millis() is): the vehicle predicted from
+its last physics step to that millisecond (`SimulatedVehicle.kinematics_at`), as an autopilot's estimator
+predicts its output to the time it sends it. They carried the last physics step's state stamped with the
+send time: a pose up to one step (10 ms) older than its stamp, 2.1 m at 300 m/s (docs/timing.md).
+
 The streams and their default intervals (`default_intervals`): HEARTBEAT and
 SYS_STATUS at 1 Hz, ATTITUDE and the positions at the link's rate; with
 ``--realism ardupilot`` also VFR_HUD, and for the plane NAV_CONTROLLER_OUTPUT and
@@ -104,6 +110,11 @@ def _ms(t_s: float) -> int:
     return max(0, round(t_s * 1000.0)) & 0xFFFFFFFF
 
 
+def stamp_s(now_s: float) -> float:
+    """The time_boot_ms of a state sent at `now_s`, in seconds: the millisecond it is in (truncated)."""
+    return max(0.0, math.floor(now_s * 1000.0 + 1e-6) / 1000.0)
+
+
 def _cdeg(heading_rad: float) -> int:
     return round(math.degrees(yaw_from_heading(heading_rad)) * 100.0) % 36000
 
@@ -136,34 +147,35 @@ class Telemetry:
         )
 
     def _send_global_position_int(self, now_s: float) -> None:
-        k = self.vehicle.kinematics
+        t = stamp_s(now_s)
+        k = self.vehicle.kinematics_at(t)
         lat, lon, alt = self.origin.to_geodetic(k.pose.x_m, k.pose.y_m, k.altitude_m)
         vn, ve = ned_from_local(k.v_east_m_s, k.v_north_m_s)
         self._mav.send(
             self._mav.global_position_int_encode(
-                _ms(now_s), round(lat * 1e7), round(lon * 1e7), round(alt * 1000.0), round(k.altitude_m * 1000.0),
+                _ms(t), round(lat * 1e7), round(lon * 1e7), round(alt * 1000.0), round(k.altitude_m * 1000.0),
                 round(vn * 100.0), round(ve * 100.0), round(-k.climb_m_s * 100.0), _cdeg(k.pose.heading_rad),
             )
         )  # fmt: skip
 
     def _send_local_position_ned(self, now_s: float) -> None:
-        k = self.vehicle.kinematics
+        t = stamp_s(now_s)
+        k = self.vehicle.kinematics_at(t)
         north, east = ned_from_local(k.pose.x_m, k.pose.y_m)
         vn, ve = ned_from_local(k.v_east_m_s, k.v_north_m_s)
-        self._mav.send(
-            self._mav.local_position_ned_encode(_ms(now_s), north, east, -k.altitude_m, vn, ve, -k.climb_m_s)
-        )
+        self._mav.send(self._mav.local_position_ned_encode(_ms(t), north, east, -k.altitude_m, vn, ve, -k.climb_m_s))
 
     def _send_attitude(self, now_s: float) -> None:
         """ATTITUDE with the body rates of a steady turn at the heading's rate psi_dot, as the gyros give them:
         p = -psi_dot sin(pitch), q = psi_dot sin(roll) cos(pitch), r = psi_dot cos(roll) cos(pitch) (ArduPlane
         SITL at +30 deg: q 0.091, r 0.160 rad/s while the heading turned at 0.184)."""
-        k = self.vehicle.kinematics
+        t = stamp_s(now_s)
+        k = self.vehicle.kinematics_at(t)
         psi_dot, roll, pitch = yaw_rate_from_turn_rate(k.turn_rate_rad_s), k.roll_rad, k.pitch_rad
         p, q = -psi_dot * math.sin(pitch), psi_dot * math.sin(roll) * math.cos(pitch)
         self._mav.send(
             self._mav.attitude_encode(
-                _ms(now_s), roll, pitch, yaw_from_heading(k.pose.heading_rad), p, q,
+                _ms(t), roll, pitch, yaw_from_heading(k.pose.heading_rad), p, q,
                 psi_dot * math.cos(roll) * math.cos(pitch),
             )
         )  # fmt: skip

@@ -71,10 +71,15 @@ class VehicleModelConfig:
 
 @dataclass(frozen=True, slots=True)
 class Demand:
-    """What the autopilot asks of the airframe: omega_cmd (before the delay T_d) and the speed."""
+    """What the autopilot asks of the airframe: omega_cmd (before the delay T_d) and the speed.
+
+    `issued_s`: when the command was given (a setpoint's arrival); None: at the step's start. A setpoint
+    that arrives inside a physics step is issued then, so it acts at arrival + T_d exactly, not at the
+    step's start (up to one physics step early, docs/timing.md)."""
 
     turn_rate_rad_s: float
     speed_m_s: float
+    issued_s: float | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -121,7 +126,8 @@ def step(
     t1 = t0 + dt_s if end_s is None else end_s
     line = state.delay
     if demand.turn_rate_rad_s != _last_issued(line):
-        line = line.issue(t0, demand.turn_rate_rad_s, limits.delay_s)
+        issued = t0 if demand.issued_s is None else min(max(t0, demand.issued_s), t1)
+        line = line.issue(issued, demand.turn_rate_rad_s, limits.delay_s)
     fx = config.effects
     v0 = state.speed_m_s
     if fx.ideal:  # exact arcs; a new speed holds from the step's start (a step flown at U, not at U / 2)
