@@ -37,6 +37,7 @@ def skirt_command(
     prev_cmd_rad_s: float,
     wind: TrackMargins | None = None,
     tick_m: tuple[float, float, float] | None = None,
+    margin_m: float = 0.0,
 ) -> tuple[float, float, float]:
     """The turn rate closest to the mission's that keeps the `side` maneuver viable, its clearance, and
     the rate (not viable) that brackets it on the mission's side.
@@ -59,6 +60,8 @@ def skirt_command(
     that was tested viable is ever returned (or the full turn, degraded,
     when nothing is).
 
+    `margin_m`: the daemon's timing allowance (docs/timing.md), less from every trial's clearance.
+
     Wind: `tick_m` holds this tick's margins (TrackMargins.tick_margins); each
     trial's clearance is less its margin M_k(side, w), linear in w.
     """
@@ -74,7 +77,7 @@ def skirt_command(
     toward = -side  # the direction from the full turn towards the mission's rate
 
     def viable_at(w: float) -> float:
-        return side_clearance(world, hood, arc(eff, w, tau, speed), side, k.rc, k.radius, horizon_m)
+        return side_clearance(world, hood, arc(eff, w, tau, speed), side, k.rc, k.radius, horizon_m) - margin_m
 
     if tick_m is not None and wind is not None:  # wind: less lemma 2's margin for the rate w
         margins, calm_viable_at = wind, viable_at

@@ -49,7 +49,10 @@ Each tick, given the measured state at time t:
    C's band keeps the side of its nearest point (`guards.band_risk`) while
    the vehicle has not moved far enough to change them
    (`avoidd.supervisor.memos`).
-8. Wind (docs/wind.md, section 4): with `wind` set, the state is the ground track
+8. Timing (docs/timing.md): over a link the effect state is predicted with a bounded error, so the
+   daemon gives `prediction_margin_m`, added to every viability comparison as a margin of its own (as
+   the wind's below); degraded is judged without it. 0 headless: every decision is what it was.
+9. Wind (docs/wind.md, section 4): with `wind` set, the state is the ground track
    (x, y, course), the command a curvature written as a turn rate at the nominal speed
    (`avoidd.wind.derive` gives the limits), and every viability comparison subtracts
    lemma 2's margin M_k(side, u) for the commands in flight; distances flown in a time use the
@@ -116,6 +119,10 @@ class Supervisor:
     arrival_radius_m: float = 0.0
     wind: TrackMargins | None = None  # wind: lemma 2's margins (docs/wind.md); None in calm air
     mission: Mission | None = None  # the mission controller; None: point-and-go to `target` (#11)
+    # The daemon's timing allowance (docs/timing.md): every decision keeps a maneuver viable by this much more,
+    # so that the next tick finds it viable from the state as it is, not only as predicted; degraded is judged
+    # without it. 0 headless (the prediction is exact there).
+    prediction_margin_m: float = 0.0
     _k: Constants = field(init=False, repr=False, compare=False)
     _mission: Mission = field(init=False, repr=False, compare=False)
 
@@ -186,11 +193,12 @@ class Supervisor:
         mission = self.mission
         u_m = point_and_go(eff, self.target, lim, self.arrival_radius_m) if mission is None else mission.command(eff)
         # wind: lemma 2's margins for the commands in flight, under the mission's command (0.0 in calm air)
-        ml = mr = 0.0
+        mp = self.prediction_margin_m  # (docs/timing.md) 0.0 headless
+        ml = mr = mp
         tick_m: tuple[float, float, float] | None = None
         if self.wind is not None:
             tick_m = self.wind.tick_margins(active, pending, t_s)
-            ml, mr = self.wind.margin(*tick_m, 1, u_m), self.wind.margin(*tick_m, -1, u_m)
+            ml, mr = self.wind.margin(*tick_m, 1, u_m) + mp, self.wind.margin(*tick_m, -1, u_m) + mp
         horizon = k.horizon
         next_check = s.next_release_check_s
         degraded = False
@@ -237,10 +245,23 @@ class Supervisor:
                     cmd, clr = u_m, c_o
                 else:
                     cmd, clr, bad = skirt_command(
-                        self.world, lim, k, eff, u_m, c_m, side, local, horizon, s.skirt, last_cmd, self.wind, tick_m
+                        self.world,
+                        lim,
+                        k,
+                        eff,
+                        u_m,
+                        c_m,
+                        side,
+                        local,
+                        horizon,
+                        s.skirt,
+                        last_cmd,
+                        self.wind,
+                        tick_m,
+                        mp,
                     )
                     skirt = (cmd, bad)
-                    degraded = clr <= 0.0
+                    degraded = clr + mp <= 0.0  # judged at eps itself, without the timing allowance
         if released or not avoiding:
             # Condition C. A distance d measured from (x0, y0) is at most d + |P - (x0, y0)| and
             # at least d - |P - (x0, y0)| from P now: within reach it stays a risk, and while the
@@ -287,7 +308,7 @@ class Supervisor:
                     event = _E_AVOID_LEFT if side > 0 else _E_AVOID_RIGHT
                     u_c = cl if side > 0 else cr
                     cmd, clr, bad = skirt_command(
-                        self.world, lim, k, eff, u_m, u_c, side, local, horizon, None, last_cmd, self.wind, tick_m
+                        self.world, lim, k, eff, u_m, u_c, side, local, horizon, None, last_cmd, self.wind, tick_m, mp
                     )
                     skirt = (cmd, bad)
 
@@ -307,4 +328,6 @@ class Supervisor:
             band,
             skirt,
         )
+        if mp and event is not _E_NO_RISK:
+            clr += mp  # the clearance reported is at eps itself, as degraded is judged
         return s, Decision(cmd, new_mode, event, u_m, eff, clr, degraded)
