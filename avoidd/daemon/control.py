@@ -41,9 +41,10 @@ from avoidd.daemon.jumps import JumpBounds, JumpWatch
 from avoidd.daemon.protocol import Attitude, Heartbeat, Position, guided_custom_mode, is_guided, mode_name
 from avoidd.daemon.refusals import Refusals
 from avoidd.daemon.tick_values import Command, Sample, Telemetry, TickReport
+from avoidd.daemon.timing import SendLead, carried, prediction_margin_m
 from avoidd.daemon.wind_control import WindControl
 from avoidd.supervisor import Decision, Mode, Supervisor
-from avoidd.vehicle import VehicleLimits, VehicleState, arc, wrap_angle
+from avoidd.vehicle import DelayLine, VehicleLimits, VehicleState, wrap_angle
 from avoidd.wind.margins import TrackMargins
 from avoidd.world import KnownWorld
 
@@ -72,7 +73,8 @@ class Controller:
         target = self.cfg.target if self.cfg.target is not None else (0.0, 0.0)
         self.wind = WindControl(self.cfg, self.limits) if self.cfg.wind is not None else None  # wind
         track, margins = self._track_limits()
-        self.supervisor = Supervisor(self.world, track, target, wind=margins)
+        margin = prediction_margin_m(track.speed_m_s, self.cfg.tick_s)  # the link's timing (docs/timing.md)
+        self.supervisor = Supervisor(self.world, track, target, wind=margins, prediction_margin_m=margin)
         self.memory = self.supervisor.initial_state()
         self.ages = cf.AgeEstimator()
         self.rate_loop = cf.RateLoop(self.limits, enabled=self.cfg.conformance.close_rate_loop)
@@ -80,6 +82,7 @@ class Controller:
         self.reckoning = DeadReckoning()
         self.refusals = Refusals()  # why it does not engage (`blockers`)
         self.delivery_lag_s = 0.0  # what the latest position waited beyond the fastest delivery
+        self.send_lead = SendLead()  # the tick's own latency to its setpoint (docs/timing.md)
         self.judge_turns_from_s = -math.inf  # the turn rate is judged once commands sent in COMMANDING act
         self.jumps = JumpWatch(self._jump_bounds())
         self._sample_times = (0.0, 0.0)  # (position, attitude) sample times of the last measured_state
@@ -171,7 +174,9 @@ class Controller:
         heading = wrap_angle(att.heading_rad + att.turn_rate_rad_s * (t_pos - t_att))
         age = max(0.0, now_s - t_pos)
         speed = pos.speed_m_s if pos.speed_m_s > 0.2 * self.limits.speed_m_s else self.limits.speed_m_s
-        state = arc(VehicleState(pos.x_m, pos.y_m, heading), att.turn_rate_rad_s, age, speed)
+        ours = self.phase is Phase.COMMANDING and now_s >= self.judge_turns_from_s  # our commands fly the vehicle:
+        line = self.memory.line if ours else DelayLine()  # carried with them (docs/timing.md), else at its rate
+        state = carried(VehicleState(pos.x_m, pos.y_m, heading), att.turn_rate_rad_s, line, t_pos, t_pos + age, speed)
         return state, max(now_s - tel.position.rx_s, now_s - tel.attitude.rx_s, age)
 
     def _supervise(self, now_s: float, state: VehicleState, turn_rate_rad_s: float) -> Decision:
@@ -223,7 +228,8 @@ class Controller:
             w = tel.wind
             if self.wind.update(now_s, w.value if w else None, w.rx_s if w else None, self.limits):  # type: ignore[arg-type]
                 self._rebuild(self.limits)
-        ms = self.measured_state(now_s, tel)
+        t_issue = now_s + self.send_lead.lead_s  # when this tick's command goes out (docs/timing.md)
+        ms = self.measured_state(t_issue, tel)
         age = ms[1] if ms is not None else math.inf
         fresh = ms is not None and age <= fs.telemetry_timeout_s
         decision = None
@@ -234,7 +240,7 @@ class Controller:
             pos: Position = tel.position.value  # type: ignore[union-attr,assignment]
             mission_rate = att.turn_rate_rad_s if self.wind is None else self.wind.track_rate_rad_s  # wind
             speed = pos.speed_m_s if self.wind is None else self.wind.airspeed_m_s(pos)  # wind: through the air
-            decision = self._supervise(now_s, state, mission_rate)
+            decision = self._supervise(t_issue, state, mission_rate)
             self.last_decision = decision
             lim = self.limits
             self.reckoning.measured(now_s, state, self.memory.line, speed_m_s=lim.speed_m_s, delay_s=lim.delay_s)
@@ -321,6 +327,10 @@ class Controller:
             heading = self.wind.nose_heading_rad(now_s)
         report = self._report(decision, state, age, event, cmd_rate, blockers, mode)
         return Command(cmd_rate, heading, set_mode), report
+
+    def sent(self, tick_s: float, sent_s: float) -> None:
+        """The setpoint of the tick at `tick_s` went out at `sent_s`: it acts from sent_s + T_d (docs/timing.md)."""
+        self.memory = self.memory._replace(line=self.send_lead.sent(self.memory.line, tick_s, sent_s, self.limits))
 
     def _report(self, d: Decision | None, state: VehicleState | None, age: float, event: str | None,
                 cmd_rate: float | None, blockers: tuple[str, ...], mode: int | None) -> TickReport:  # fmt: skip

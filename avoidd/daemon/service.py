@@ -353,6 +353,7 @@ class Service:
                     # pilot's switch out of guided) would have found it decided and still going out.
                     self.outbox.flush()  # this tick's mode request first
                     if self.outbox.write(self._encode(cmd)):
+                        c.sent(now, self.clock.now_s())
                         self._sent(now, pos.rx_s if pos is not None else now)
             for say in route.after_tick(now, c, report) if route is not None else ():  # the next tick's mission
                 self._say(say)
