@@ -43,8 +43,8 @@ class WindControl:
         self.source = WindSource(cfg.wind)
         self.meter = WindMeter()
         # eps: `auto` follows the wind ((T_d + 7 tau)(U + W_max)) plus whatever the conformance watch adds to the
-        # airframe's; a configured eps (or the scenario's) stays as given.
-        self.auto_tolerance = cfg.vehicle is not None and cfg.vehicle.tolerance_m is None
+        # airframe's; a configured eps (or the scenario's own number) stays as given.
+        self.auto_tolerance = cfg.vehicle_config().tolerance_m is None
         self.base_tolerance_m = airframe.tolerance_m
         self.limits: WindLimits | None = None
         self.infeasible = ""

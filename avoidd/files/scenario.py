@@ -109,6 +109,9 @@ class Scenario:
     wind: Wind | None = None  # the wind the supervisor is given (docs/wind.md); None in calm air
     wind_seed: int = 0  # the simulator's gusts (and estimate error) are drawn from it
     mission: str = DEFAULT_MISSION  # one of MISSIONS
+    # tolerance_m: auto (the default): eps is the thesis' rule at this file's step_s; the daemon, which
+    # flies its own tick, applies the rule at its own (`Config.vehicle_config`, docs/timing.md)
+    tolerance_auto: bool = False
 
     @property
     def wind_limits(self) -> WindLimits | None:
@@ -202,6 +205,7 @@ def parse_scenario(doc: Any, source: str = "<scenario>", *, max_bytes: int = MAX
         wind,
         wind_seed,
         mission,
+        tol_raw == "auto",
     )
     validate_world(sc, r)
     return sc

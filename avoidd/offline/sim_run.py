@@ -126,11 +126,20 @@ def _sim_config(  # type: ignore[no-untyped-def]
     sc: Scenario, scenario_path: str, origin: tuple[float, float, float], autopilot: str, vtype: str,
     realism: str = "ideal",
 ):  # fmt: skip
+    lim = sc.limits
     doc: dict[str, object] = {
         "connection": "udpin:127.0.0.1:0",
         "autopilot": {"flavour": autopilot, "type": vtype, "sysid": 1, "compid": 1},
         "world": {"scenario": str(Path(scenario_path).resolve())},
-        "vehicle": "from_scenario",
+        # The file's own eps, as a number: the one its world was checked with (theorem 3) and `avoidd simulate`
+        # flies. `vehicle: from_scenario` would apply `tolerance_m: auto` at the daemon's tick (docs/timing.md):
+        # 48 m for the thesis' 27 at 50 Hz, where figure 7.1's point-and-go no longer arrives.
+        "vehicle": {
+            "speed_m_s": lim.speed_m_s,
+            "max_turn_rate_rad_s": lim.max_turn_rate_rad_s,
+            "delay_s": lim.delay_s,
+            "tolerance_m": lim.tolerance_m,
+        },
         "mission": sc.mission,  # the scenario's own: route by default, point_and_go where the file says (#11)
         # `avoidd --sim SCENARIO` is the request to fly it: armed from the start (docs/arming.md). A vehicle's
         # configuration keeps the default rule, armed by the ground station's command.

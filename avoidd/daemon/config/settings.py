@@ -157,11 +157,17 @@ class Config:
         return 1.0 / self.rates.tick_hz
 
     def vehicle_config(self) -> VehicleConfig:
+        """The vehicle section, or the scenario's vehicle (`vehicle: from_scenario`): its U, omega_max, T_d, and
+        its eps when the file gives one; a scenario's `tolerance_m: auto` is auto here too, the rule applied at
+        the daemon's own tick, not at the file's step_s (docs/timing.md)."""
         if self.vehicle is not None:
             return self.vehicle
         assert self.scenario is not None
-        lim = self.scenario.limits
-        return VehicleConfig(lim.speed_m_s, lim.max_turn_rate_rad_s, lim.delay_s, lim.tolerance_m)
+        sc = self.scenario
+        lim = sc.limits
+        return VehicleConfig(
+            lim.speed_m_s, lim.max_turn_rate_rad_s, lim.delay_s, None if sc.tolerance_auto else lim.tolerance_m
+        )
 
     def limits(self, max_turn_rate_rad_s: float | None = None) -> VehicleLimits:
         """The supervisor's limits: tau is the tick period; omega_max the configured one or the one given."""

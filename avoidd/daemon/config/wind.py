@@ -93,7 +93,7 @@ def check_wind(cfg: Config, fail: Callable[[str, str], InputError]) -> None:
     if w is None or cfg.vehicle_config().max_turn_rate_rad_s is None:
         return
     lim = cfg.limits()
-    auto = cfg.vehicle is not None and cfg.vehicle.tolerance_m is None
+    auto = cfg.vehicle_config().tolerance_m is None
     try:
         wl = derive(lim, w, None if auto else lim.tolerance_m)
     except InputError as e:
