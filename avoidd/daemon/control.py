@@ -73,7 +73,7 @@ class Controller:
         target = self.cfg.target if self.cfg.target is not None else (0.0, 0.0)
         self.wind = WindControl(self.cfg, self.limits) if self.cfg.wind is not None else None  # wind
         track, margins = self._track_limits()
-        margin = prediction_margin_m(track.speed_m_s, self.cfg.tick_s)  # the link's timing (docs/timing.md)
+        margin = prediction_margin_m(track.speed_m_s, self.cfg.tick_s, margins)  # the link's timing (docs/timing.md)
         self.supervisor = Supervisor(self.world, track, target, wind=margins, prediction_margin_m=margin)
         self.memory = self.supervisor.initial_state()
         self.ages = cf.AgeEstimator()

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 from avoidd.daemon.metronome import TELEMETRY_LOCK_SLACK
 from avoidd.vehicle import DelayLine, VehicleLimits, VehicleState, fold, predict
+from avoidd.wind.margins import TrackMargins
 
 # The link's timing errors the margin covers: the state's and the command's unseen latencies together
 # (3.2 ms measured in a loopback flight at 2x, on one asyncio loop; an autopilot's own latency belongs in T_d).
@@ -38,9 +39,10 @@ def timing_allowance_s(tick_s: float) -> float:
     return LINK_TIMING_S + TELEMETRY_LOCK_SLACK * tick_s
 
 
-def prediction_margin_m(speed_m_s: float, tick_s: float) -> float:
-    """m_p = 2 U dt_max: how far a maneuver's centre can move by a timing error within the allowance."""
-    return 2.0 * speed_m_s * timing_allowance_s(tick_s)
+def prediction_margin_m(speed_m_s: float, tick_s: float, wind: TrackMargins | None = None) -> float:
+    """m_p = 2 U dt_max: how far a maneuver's centre can move by a timing error within the allowance (in wind,
+    U is the largest ground speed U + W_max, the track's centre moving at most twice that)."""
+    return 2.0 * (speed_m_s if wind is None else wind.ground_speed_max_m_s) * timing_allowance_s(tick_s)
 
 
 def carried(

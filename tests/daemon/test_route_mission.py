@@ -103,8 +103,9 @@ def test_the_plan_runs_off_the_tick_and_the_route_is_flown_from_the_next_tick(
     route.running.thread.join()
     says = fly_ticks(c, route, 1)
     assert isinstance(c.supervisor.mission, RouteMission) and route.phase == "following"
-    assert [(s.severity, s.text) for s in says] == [(INFO, "route 468 m (start)")]
-    assert "route start at t=0.0 s: route of 468 m" in caplog.text
+    # 464 m with eps auto at the daemon's 50 Hz tick, 5.4 m (468 m with the file's 7.5 m at its 20 Hz, docs/timing.md)
+    assert [(s.severity, s.text) for s in says] == [(INFO, "route 464 m (start)")]
+    assert "route start at t=0.0 s: route of 464 m" in caplog.text
     assert len(route.plan_wall_s) == 1 and route.plan_wall_s[0] > 0.0
 
 
