@@ -4,9 +4,9 @@
 tick, as a function of the latest telemetry and the time the caller gives
 it (the injectable clock lives in the shell):
 
-1. The state at the tick time: the latest position, with the heading of the
-   latest attitude, propagated over their age with the unicycle (`arc`) at
-   the measured speed and turn rate.
+1. The state when the tick's command goes out (docs/timing.md): the latest position, with the heading of
+   the latest attitude, carried over their age with the unicycle at the measured speed and turn rate,
+   and while commanding with our commands at their effect times (`avoidd.daemon.timing`).
 2. The supervisor's decision. For ``mission: point_and_go`` it flies to the target (``route``: on the
    planner's route, `avoidd.daemon.route_mission`). For ``mission: autopilot`` the mission command is the
    vehicle's own measured turn rate: a synthetic target far ahead on the course the vehicle is turning
