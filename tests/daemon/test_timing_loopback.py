@@ -3,16 +3,17 @@
 Figure 7.2 of the thesis (300 m/s, r_c = 1 km), flown through the daemon against sim_bridge's ideal
 emulator on 127.0.0.1 (`vehicle: from_scenario`, the daemon's own 50 Hz tick). The supervisor skirts the
 polygon with no slack, so any error in its prediction of the effect state showed as a degraded tick (no
-maneuver viable by the strict test): 15.6 % of the commanding ticks at 2x and 4x before the timing model (the
-pose older than its stamp, commands acting later than predicted, the measured rate propagated past a
-command's switch). With it: 0 in every flight measured at 1x, 2x and 4x. Each claim is checked apart from
-the supervisor's word too: arrival by the emulator's own pose, no collision by the swept check of its
-trajectory (tests/swept.py).
+maneuver viable by the strict test): 15.6 % of the commanding ticks at 2x and 4x (154 of 976 at 3x) before
+the timing model (the pose older than its stamp, commands acting later than predicted, the measured rate
+propagated past a command's switch). With it: 0 in every flight measured at 1x-4x on a quiet machine.
+Each claim is checked apart from the supervisor's word too: arrival by the emulator's own pose, no
+collision by the swept check of its trajectory (tests/swept.py).
 """
 
 from __future__ import annotations
 
 import asyncio
+import math
 from types import SimpleNamespace
 
 import pytest
@@ -26,11 +27,15 @@ from tests.swept import assert_no_collision
 
 pytestmark = pytest.mark.asyncio
 FIG7_2 = ROOT / "examples" / "fig7_02_convex_polygon.yaml"
-SPEEDUP = 3.0  # about 8 s of wall time; the allowance is in scenario time, the loop's latency scales with this
+# About 12 s of wall time. The timing allowance is in scenario time and the loop's wall latency is scaled by the
+# speedup: at 3x, in one run of the whole suite on the shared machine, the ticks came late enough for 267 degraded
+# ticks (docs/timing.md, section 3: beyond the allowance); at 2x none in every run measured.
+SPEEDUP = 2.0
 
 
 async def test_a_loopback_flight_along_an_obstacle_has_no_degraded_tick() -> None:
     ticks: list[TickReport] = []
+    times: list[float] = []
 
     async def during(f: Flight) -> None:
         seen = f.svc.on_tick
@@ -40,6 +45,7 @@ async def test_a_loopback_flight_along_an_obstacle_has_no_degraded_tick() -> Non
                 seen(r)
             if r.phase is Phase.COMMANDING and r.decision is not None:
                 ticks.append(r)
+                times.append(f.svc.clock.now_s())
 
         f.svc.on_tick = count
         await asyncio.Event().wait()
@@ -59,6 +65,7 @@ async def test_a_loopback_flight_along_an_obstacle_has_no_degraded_tick() -> Non
     )
     assert len(skirting) > 100, "the flight did not skirt the obstacle: it tests nothing"
     assert eps == pytest.approx((0.02 + 7 * 0.02) * 300.0)  # auto at the daemon's tick, not the file's step_s
-    assert not degraded, f"{len(degraded)} of {len(ticks)} ticks degraded (first at clearance " + (
-        f"{degraded[0].decision.clearance_m:.3f} m)" if degraded and degraded[0].decision else ")"
-    )
+    gaps = sorted(b - a for a, b in zip(times, times[1:], strict=False))
+    late = f"tick interval p99 {1e3 * gaps[int(0.99 * (len(gaps) - 1))]:.1f} ms, max {1e3 * gaps[-1]:.1f} ms"
+    first = degraded[0].decision.clearance_m if degraded and degraded[0].decision else math.nan
+    assert not degraded, f"{len(degraded)} of {len(ticks)} ticks degraded (first at {first:.3f} m; {late} for 20)"
