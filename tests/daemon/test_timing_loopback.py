@@ -28,8 +28,8 @@ from tests.swept import assert_no_collision
 pytestmark = pytest.mark.asyncio
 FIG7_2 = ROOT / "examples" / "fig7_02_convex_polygon.yaml"
 # About 12 s of wall time. The timing allowance is in scenario time and the loop's wall latency is scaled by the
-# speedup: at 3x, in one run of the whole suite on the shared machine, the ticks came late enough for 267 degraded
-# ticks (docs/timing.md, section 3: beyond the allowance); at 2x none in every run measured.
+# speedup: at 3x one run of the whole suite on the shared machine had 267 degraded ticks (its intervals not
+# recorded; 0 in 6 runs alone), at 2x none in every run measured (docs/timing.md, section 5).
 SPEEDUP = 2.0
 
 
