@@ -106,8 +106,9 @@ def test_the_plan_runs_off_the_tick_and_the_route_is_flown_from_the_next_tick(
     route.running.thread.join()
     says = fly_ticks(c, route, 1)
     assert isinstance(c.supervisor.mission, RouteMission) and route.phase == "following"
-    assert [(s.severity, s.text) for s in says] == [(INFO, "route 469 m (start)")]
-    assert "route start at t=0.0 s: route of 469 m" in caplog.text
+    # 465 m: eps auto at the daemon's 50 Hz tick, 5.4 m (docs/timing.md), arcs of 1.111 r_c (headroom, planner.md P6)
+    assert [(s.severity, s.text) for s in says] == [(INFO, "route 465 m (start)")]
+    assert "route start at t=0.0 s: route of 465 m" in caplog.text
     assert len(route.plan_wall_s) == 1 and route.plan_wall_s[0] > 0.0
 
 
