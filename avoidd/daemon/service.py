@@ -133,7 +133,8 @@ class Service:
         self.sensing = sensing_for(cfg, self.world, self.slots, self.clock, say=self._say)
         # setpoint.backend mavsdk: the setpoints go through MAVSDK on a second link (avoidd.daemon.mavsdk_backend).
         mavsdk = cfg.setpoint.backend == "mavsdk"
-        self.backend = MavsdkSetpoints(cfg.setpoint.mavsdk_address, on_sent=self._sent) if mavsdk else None
+        self.backend = MavsdkSetpoints(cfg.setpoint.mavsdk_address, on_sent=self._backend_sent) if mavsdk else None
+        self._put_tick_s: float | None = None  # the tick whose command the backend was given last
         self.systemd = SystemdStatus(Notifier.from_env(), watchdog_interval_s())
 
     # ------------------------------------------------------------------ what others read
@@ -356,6 +357,7 @@ class Service:
                 pos = self.telemetry.position
                 if self.backend is not None:
                     self.backend.put(c.limits.speed_m_s, cmd.turn_rate_rad_s, now, pos.rx_s if pos else now)
+                    self._put_tick_s = now
                 else:
                     # Sent here, not handed to the send task: a heartbeat received in between (the
                     # pilot's switch out of guided) would have found it decided and still going out.
@@ -379,6 +381,12 @@ class Service:
     def _encode(self, cmd: Command) -> bytes:
         limits = self.controller.limits if self.controller is not None else None
         return setpoint_bytes(self.conn, self.cfg, limits, cmd, self.tuning.plane)
+
+    def _backend_sent(self, tick_s: float, rx_s: float) -> None:
+        """MAVSDK sent the command of the tick at `tick_s`: it acts from now + T_d if it is still the latest."""
+        if self.controller is not None and tick_s == self._put_tick_s:
+            self.controller.sent(tick_s, self.clock.now_s())
+        self._sent(tick_s, rx_s)
 
     def _sent(self, tick_s: float, rx_s: float) -> None:
         """A setpoint went out: its latency from the tick and from the position it answers."""

@@ -88,6 +88,8 @@ async def test_daemon_flies_px4_offboard_from_hold(backend: str) -> None:
     assert_no_collision(sc, SimpleNamespace(x=[r.x_m for r in rows], y=[r.y_m for r in rows]))
     if backend == "mavsdk":
         assert svc.backend is not None and svc.backend.sent > 50
+        # each command issued when MAVSDK sent it (docs/timing.md), as the daemon's own setpoints are
+        assert svc.controller is not None and svc.controller.send_lead.seen > 0
         assert len(own_setpoints) <= 1  # at most the zero setpoint on the way out
     else:
         assert svc.backend is None and len(own_setpoints) > 50
