@@ -45,7 +45,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from avoidd.geometry.obstacles import Circle, Obstacle, Polygon, spline_from_coefficients  # noqa: E402
+from avoidd.files.scenario_reader import ScenarioReader, parse_obstacle  # noqa: E402
+from avoidd.geometry.obstacles import Circle, Obstacle  # noqa: E402
 from avoidd.offline.simulate import simulate  # noqa: E402
 from avoidd.offline.trapgen import FAMILIES, family  # noqa: E402
 from avoidd.offline.verify import swept_clearance  # noqa: E402
@@ -66,11 +67,8 @@ def pct(xs: list[float], q: float) -> float:
 
 
 def _obstacle(d: dict) -> Obstacle:
-    if d["type"] == "circle":
-        return Circle(tuple(d["center"]), d["radius"])  # type: ignore[arg-type]
-    if d["type"] == "polygon":
-        return Polygon(tuple(tuple(p) for p in d["points"]))
-    return spline_from_coefficients(d["segments"], d["closed"])
+    """worldgen's obstacle document as the scenario reader builds it."""
+    return parse_obstacle(ScenarioReader("<worldgen>"), d, "obstacle")
 
 
 def field(n: int, lim: VehicleLimits, seed: int = 1) -> KnownWorld:

@@ -25,10 +25,9 @@ from typing import Any
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from avoidd.daemon.control import TickReport  # noqa: E402
-from avoidd.daemon.engage import Phase  # noqa: E402
 from avoidd.files.scenario import load_scenario  # noqa: E402
 from avoidd.offline.verify import swept_clearance  # noqa: E402
-from tests.loopback import Flight, base_config, fly  # noqa: E402
+from tests.loopback import base_config, commanding_ticks, fly  # noqa: E402
 
 
 async def measure(path: Path, speedup: float, tick_hz: float, vtype: str, realism: str, file_eps: bool) -> str:
@@ -48,20 +47,7 @@ async def measure(path: Path, speedup: float, tick_hz: float, vtype: str, realis
     times: list[float] = []
     reports: list[TickReport] = []
 
-    async def during(f: Flight) -> None:
-        seen = f.svc.on_tick
-
-        def count(r: TickReport) -> None:
-            if seen is not None:
-                seen(r)
-            if r.phase is Phase.COMMANDING and r.decision is not None:
-                times.append(f.svc.clock.now_s())
-                reports.append(r)
-
-        f.svc.on_tick = count
-        await asyncio.Event().wait()
-
-    f = await fly(path, cfg, speedup=speedup, emulator=emulator, during=during)
+    f = await fly(path, cfg, speedup=speedup, emulator=emulator, during=commanding_ticks(reports, times))
     rows = f.emu.trajectory
     swept, _ = swept_clearance(sc, SimpleNamespace(x=[r.x_m for r in rows], y=[r.y_m for r in rows]))
     gaps = sorted(b - a for a, b in zip(times, times[1:], strict=False))

@@ -22,6 +22,7 @@ from typing import Any
 
 from avoidd.daemon.config import parse_config
 from avoidd.daemon.control import TickReport
+from avoidd.daemon.engage import Phase
 from avoidd.daemon.service import Service
 from avoidd.files.scenario import load_scenario
 from avoidd.supervisor import Mode
@@ -71,6 +72,26 @@ class Flight:
     modes: list[tuple[float, Mode]] = field(default_factory=list)  # (service clock s, mode) at each change
     reached: bool = False
     audit: Audit = field(default_factory=Audit)
+
+
+def commanding_ticks(reports: list[TickReport], times: list[float]) -> Callable[[Flight], Awaitable[None]]:
+    """A `during` for `fly`: every commanding tick's report with a decision into `reports`, its service-clock time
+    into `times` (the daemon's own on_tick, if any, still called)."""
+
+    async def during(f: Flight) -> None:
+        seen = f.svc.on_tick
+
+        def count(r: TickReport) -> None:
+            if seen is not None:
+                seen(r)
+            if r.phase is Phase.COMMANDING and r.decision is not None:
+                reports.append(r)
+                times.append(f.svc.clock.now_s())
+
+        f.svc.on_tick = count
+        await asyncio.Event().wait()
+
+    return during
 
 
 async def fly(

@@ -12,17 +12,15 @@ collision by the swept check of its trajectory (tests/swept.py).
 
 from __future__ import annotations
 
-import asyncio
 import math
 from types import SimpleNamespace
 
 import pytest
 
 from avoidd.daemon.control import TickReport
-from avoidd.daemon.engage import Phase
 from avoidd.files.scenario import load_scenario
 from tests.common import ROOT
-from tests.loopback import Flight, base_config, fly
+from tests.loopback import base_config, commanding_ticks, fly
 from tests.swept import assert_no_collision
 
 pytestmark = pytest.mark.asyncio
@@ -37,21 +35,8 @@ async def test_a_loopback_flight_along_an_obstacle_has_no_degraded_tick() -> Non
     ticks: list[TickReport] = []
     times: list[float] = []
 
-    async def during(f: Flight) -> None:
-        seen = f.svc.on_tick
-
-        def count(r: TickReport) -> None:
-            if seen is not None:
-                seen(r)
-            if r.phase is Phase.COMMANDING and r.decision is not None:
-                ticks.append(r)
-                times.append(f.svc.clock.now_s())
-
-        f.svc.on_tick = count
-        await asyncio.Event().wait()
-
     cfg = {**base_config(tick_hz=50.0), "world": {"scenario": str(FIG7_2)}, "vehicle": "from_scenario"}
-    f = await fly(FIG7_2, cfg, speedup=SPEEDUP, during=during)
+    f = await fly(FIG7_2, cfg, speedup=SPEEDUP, during=commanding_ticks(ticks, times))
     sc = load_scenario(FIG7_2)
     assert f.reached, "the vehicle did not reach the target"
     skirting = [r for r in ticks if r.decision is not None and r.decision.mode.avoiding]

@@ -15,7 +15,8 @@ import random
 
 import pytest
 
-from avoidd.geometry.obstacles import Circle, Obstacle, Polygon, spline_from_coefficients
+from avoidd.files.scenario_reader import ScenarioReader, parse_obstacle
+from avoidd.geometry.obstacles import Circle, Obstacle
 from avoidd.offline.trapgen import family
 from avoidd.offline.worldgen import KINDS, VEHICLES, random_obstacle
 from avoidd.planner import Planner, Route
@@ -28,11 +29,8 @@ AIRCRAFT = VEHICLES["aircraft"]
 
 
 def _obstacle(d: dict) -> Obstacle:
-    if d["type"] == "circle":
-        return Circle(tuple(d["center"]), d["radius"])  # type: ignore[arg-type]
-    if d["type"] == "polygon":
-        return Polygon(tuple(tuple(p) for p in d["points"]))
-    return spline_from_coefficients(d["segments"], d["closed"])
+    """worldgen's obstacle document as the scenario reader builds it."""
+    return parse_obstacle(ScenarioReader("<worldgen>"), d, "obstacle")
 
 
 def _field(side: int, lim: VehicleLimits, seed: int) -> KnownWorld:
