@@ -73,11 +73,12 @@ class FenceSwap:
             if obstacles is None:
                 continue
             world = await asyncio.to_thread(KnownWorld, obstacles, cell_m=self.cell_m())
-            while True:  # judged with the limits the controller flies when it is installed
-                lim = self.limits()
-                why = None if lim is None else await asyncio.to_thread(self.judge, world, lim)
-                if self.limits() is lim:
-                    break
+            # Judged with the controller's limits as the build ends (None: no controller yet, which then judges
+            # the world it is made with; nothing awaits between reading them and installing without a verdict).
+            # Limits changed by the conformance watch during the check do not make it start over: they may
+            # change at every tick while the vehicle departs, and the fence must not wait for them.
+            lim = self.limits()
+            why = None if lim is None else await asyncio.to_thread(self.judge, world, lim)
             self.install(world, lim, why)
             self.installs += 1
             if self._next is None:
