@@ -138,7 +138,8 @@ class Controller:
     def _rebuild(self, limits: VehicleLimits) -> None:
         self.limits = limits
         track, margins = self._track_limits()
-        self.supervisor = replace(self.supervisor, limits=track, wind=margins)
+        margin = prediction_margin_m(track.speed_m_s, self.cfg.tick_s, margins)  # in wind from U + W_max (timing.md)
+        self.supervisor = replace(self.supervisor, limits=track, wind=margins, prediction_margin_m=margin)
         self.memory = Supervisor.forget_neighbourhood(self.memory)
         self.rate_loop.limits = limits
         self.watch.limits = limits
@@ -151,10 +152,8 @@ class Controller:
         return JumpBounds(
             speed * (1.0 + c.speed_tolerance),
             cf.JUMP_TURN_FACTOR * lim.max_turn_rate_rad_s * (1.0 + c.turn_rate_tolerance),
-            c.position_noise_m,
-            c.heading_noise_rad,
-            lim.turn_radius_m,
-        )
+            c.position_noise_m, c.heading_noise_rad, lim.turn_radius_m,
+        )  # fmt: skip
 
     # ---------------------------------------------------------------- the tick
 
@@ -243,7 +242,7 @@ class Controller:
             decision = self._supervise(t_issue, state, mission_rate)
             self.last_decision = decision
             lim = self.limits
-            self.reckoning.measured(now_s, state, self.memory.line, speed_m_s=lim.speed_m_s, delay_s=lim.delay_s)
+            self.reckoning.measured(t_issue, state, self.memory.line, speed_m_s=lim.speed_m_s, delay_s=lim.delay_s)
             if self.phase in (Phase.COMMANDING, Phase.MONITORING):  # jumps: the heading only while commanding
                 ts = self._sample_times
                 for jump in self.jumps.new_samples(tel.position, tel.attitude, *ts, self.phase is Phase.COMMANDING):

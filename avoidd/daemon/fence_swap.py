@@ -8,9 +8,10 @@ range and mapping knowledge updates do, and the result is installed on the loop,
 supervisor flies the fence it had until the new one is ready, as it did while the download itself was in flight.
 
 The latest fence wins: one asked for while another is being built is built next; the one in between is never
-installed. `settled()` waits until the newest asked for is installed (the daemon engages only on the autopilot's
-fence). The worker shares the GIL: the loop is not held for the whole build, but its ticks may run a switch
-interval (5 ms) late while Python code builds the index.
+installed. `settled()` waits until the newest asked for is installed: the daemon makes its controller only then,
+from the autopilot's fence; one refreshed later is installed into the controller as it flies. The worker shares
+the GIL: the loop is not held for the whole build, but its ticks may run a switch interval (5 ms) late while
+Python code builds the index.
 """
 
 from __future__ import annotations

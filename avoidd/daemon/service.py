@@ -316,13 +316,18 @@ class Service:
             limits = self.cfg.limits(found[0])
         else:
             limits = self.cfg.limits()
+        await self.fence_swap.settled()  # a fence refreshed while the limits were awaited is flown from the start
         world = self.world
         if self.sensing is not None:  # the first knowledge (Obst_0): the first position's, or the first scan's
             world = await self.sensing.initial_world(self.telemetry, limits)
         self.controller = c = Controller(self.cfg, world, limits)  # a fence swap from now on installs into it
         self.tuning.apply(c)
         if self._judged():
-            why = await asyncio.to_thread(self._fence_verdict, world, c.limits)
+            for _ in range(3):  # judged again if the limits changed meanwhile (omega_max from a parameter)
+                lim = c.limits
+                why = await asyncio.to_thread(self._fence_verdict, world, lim)
+                if c.limits == lim:
+                    break
             if c.world is world:  # else a newer fence was installed, and judged, meanwhile
                 set_verdict(c.refusals, why)
         self.reporter.budget(c.limits, self.cfg.failsafe.latency_budget_s)
@@ -350,6 +355,7 @@ class Service:
             if world is not None:  # a knowledge update finished since the last tick: swap it in
                 c.set_world(world)
             cmd, report = c.tick(now, self.telemetry)
+            self._put_tick_s = None  # (a command the backend sends late is reissued only if it is still the latest)
             self.last_report = report
             if cmd.set_mode is not None:
                 self.outbox.queue(self.conn.set_mode_bytes(self.cfg.autopilot.flavour, cmd.set_mode))

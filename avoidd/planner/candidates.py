@@ -232,7 +232,8 @@ def passage_circles(
         for fx, fy, ux, uy in lineups(o, kk):
             near = [j for j in world.near(fx, fy, reach) if j != i]
             passage = any(world.obstacles[j].distance(fx, fy) < reach for j in near)
-            if not (passage or by_target and math.hypot(fx - tx, fy - ty) < reach):
+            # (the r_c circles for a passage only: beside the target the rho_p circles keep the headroom, P6)
+            if not (passage or kk is k and by_target and math.hypot(fx - tx, fy - ty) < reach):
                 continue
             out += [(fx, fy, kk.rho, 1), (fx, fy, kk.rho, -1)]
             if ux == 0.0 and uy == 0.0:

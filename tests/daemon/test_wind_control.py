@@ -59,3 +59,22 @@ def test_an_infeasible_wind_is_refused_and_the_last_limits_kept(caplog: pytest.L
     assert wc.refusal == "" and wc.limits == kept and "a maneuver is feasible again" in caplog.text
     (err,) = [r for r in caplog.records if r.levelno == logging.ERROR]
     assert "refusing to engage; flying on with the last feasible limits (R_w" in err.getMessage()
+
+
+def test_the_timing_margin_follows_the_wind_flown() -> None:
+    """docs/timing.md: the timing margin m_p = 2 (U + W_max) dt_max in wind (the track's centre moves at the ground
+    speed); a wind that arrives after the controller was built (source autopilot) rebuilds it, not only the
+    limits."""
+    from avoidd.daemon.control import Controller
+    from avoidd.daemon.timing import prediction_margin_m
+    from avoidd.world import KnownWorld
+
+    c = Controller(CFG, KnownWorld(()), CFG.limits())
+    assert c.supervisor.prediction_margin_m == pytest.approx(prediction_margin_m(20.0, CFG.tick_s))  # no wind yet
+    assert c.wind is not None and c.wind.update(0.0, east(8.0), 0.0, c.limits)
+    c._rebuild(c.limits)  # as the tick does when the wind changed
+    _, margins = c.wind.supervisor_limits(c.limits)
+    assert margins is not None and margins.ground_speed_max_m_s > 28.0
+    want = prediction_margin_m(20.0, CFG.tick_s, margins)
+    assert want == pytest.approx(2.0 * margins.ground_speed_max_m_s * (0.004 + 0.25 * CFG.tick_s))
+    assert c.supervisor.prediction_margin_m == pytest.approx(want)

@@ -90,6 +90,25 @@ def test_a_passage_stays_open_to_routes_that_turn_with_headroom(label: str) -> N
     assert least >= planner.constants.witness_m - 1e-6
 
 
+@pytest.mark.parametrize("label", ["copter", "plane"])
+def test_routes_with_headroom_turn_on_rho_p_beside_a_target(label: str) -> None:
+    """The passage's r_c circles are a passage's only: beside a target (close_target) every arc but the first
+    move's keeps rho_p = 1.111 r_c, the follower's headroom on a real autopilot (P6)."""
+    speed, delay, step = (10.0, 0.4, 0.02) if label == "copter" else (22.0, 0.5, 0.04)
+    lim = VehicleLimits(speed, 0.25, delay, step, VehicleLimits.default_tolerance_m(speed, delay, step))
+    f, arcs = 1.0 / 0.9, 0
+    for seed in range(16):  # (the plane's seeds 5 and 14 turned mid-route on r_c when the target's were offered)
+        _, sc = family("close_target", seed, label, lim)
+        eff = arc(sc.start, 0.0, lim.delay_s, lim.speed_m_s)
+        route = Planner(sc.world(), lim, PlannerParams(turn_radius_factor=f)).plan(eff, sc.target, sc.arrival_radius_m)
+        if not isinstance(route, Route):
+            continue
+        radii = [p.radius_m for p in route.pieces[1:] if getattr(p, "radius_m", 0.0)]
+        arcs += len(radii)
+        assert all(r >= f * lim.turn_radius_m - 1e-6 for r in radii), (seed, radii)
+    assert arcs > 0, "no route turned after its first move: the test checks nothing"
+
+
 def test_a_u_trap_is_planned_round_not_into() -> None:
     """The route never enters the U's cavity: no sample lies inside the U's convex hull."""
     doc, sc = family("u_trap", 0, "aircraft")
