@@ -10,8 +10,8 @@ no collision by the swept check of the emulator's trajectory, every setpoint wit
 ``AVOIDD_ALL_FAMILIES=1`` flies four seeds of each family and vehicle (the default: four worlds and one
 close_target world that used to fail, lean); one close_target world is known not to arrive over MAVLink
 (`KNOWN`, xfail with the reason). The passages are drawn for the flown vehicle instead (`drawn`: their gap is
-in its own r_c and epsilon), one per vehicle by default, flown at speedup 4 (at 8, slow plans counted eight
-times closed the passage in 3 of 24 flights: docs/planner.md, P10).
+in its own r_c and epsilon), one per vehicle by default, flown at speedup 2 (at 8, slow plans counted eight
+times closed the passage in 3 of 24 flights, at 4 in 1 of 16: docs/planner.md, P10).
 """
 
 from __future__ import annotations
@@ -105,7 +105,7 @@ CASES = [pytest.param(*c, marks=pytest.mark.xfail(reason=KNOWN[c], strict=False)
 # gap is in the vehicle's own r_c and epsilon (auto, as the daemon computes it for its tick and delay), which scaling
 # the multicopter's world by r_c does not keep (eps / r_c is 0.12 there, 0.135 for the copter, 0.195 for the plane).
 # The default: one world per vehicle; AVOIDD_ALL_FAMILIES=1 four each.
-SPEEDUP_PASSAGE = float(os.environ.get("AVOIDD_PASSAGE_SPEEDUP", "4"))
+SPEEDUP_PASSAGE = float(os.environ.get("AVOIDD_PASSAGE_SPEEDUP", "2"))  # (at 4 copter seed 0 missed once)
 PASSAGES = [("passage", vtype, seed) for vtype in ("copter", "plane") for seed in (range(4) if ALL else range(1))]
 
 
