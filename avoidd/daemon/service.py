@@ -296,7 +296,6 @@ class Service:
         """The controller, once the turn-rate limit is known (from the configuration or the autopilot)."""
         if self.fence is not None:
             await self.fence.wait_first()  # never fly without the autopilot's fence
-            await self.fence_swap.settled()
         if self.backend is not None:  # never engage before the setpoint link is up
             await self.backend.connected.wait()
         v = self.cfg.vehicle_config()
@@ -316,7 +315,7 @@ class Service:
             limits = self.cfg.limits(found[0])
         else:
             limits = self.cfg.limits()
-        await self.fence_swap.settled()  # a fence refreshed while the limits were awaited is flown from the start
+        await self.fence_swap.settled()  # its world installed (and one refreshed while the limits were awaited)
         world = self.world
         if self.sensing is not None:  # the first knowledge (Obst_0): the first position's, or the first scan's
             world = await self.sensing.initial_world(self.telemetry, limits)
