@@ -217,7 +217,11 @@ async def test_a_spoofed_position_jump_from_the_autopilots_address_is_a_departur
             await emu.clock.sleep(0.02)
         await asyncio.Event().wait()
 
-    f = await asyncio.wait_for(fly(world, config(tmp_path, world, False), speedup=SPEEDUP, during=spoof), 60.0)
+    # The route mission: the jump's widened margin pushes the vehicle off its line, and arriving after that is
+    # the route's claim (replanned once pushed off), not point-and-go's, which has none: round the circle on the
+    # track it flew avoid_left / avoid_right in turn until the time limit in one CI run under load.
+    doc = {**config(tmp_path, world, False), "mission": "route", "target": [300.0, 10.0]}
+    f = await asyncio.wait_for(fly(world, doc, speedup=SPEEDUP, during=spoof), 60.0)
     c = f.svc.controller
     assert sent[0] >= 10 and c is not None and c.watch.jumps >= 2
     text = "\n".join(lines(caplog))
