@@ -16,7 +16,9 @@
    or 3.5 r_c beside it. The controller's way: the planner of the changed world
    (`Planner.with_world`, which keeps what it knew of the obstacles the worlds share: their
    geometry, grown copies and circles) re-certifies the rest of the route and plans again from
-   there only when it fails. Beside it, a cold planner of the changed world.
+   there only when it fails, by a repair that may re-join the old route beyond the change
+   (`Planner.replan`, docs/planner.md P5 "Repair"). Beside it, in the same process, the same
+   re-certification followed by a plan from scratch, and a cold planner of the changed world.
 3. A dense lattice (benchmarks/bench_supervisor.py's grid: every gap a passage 2 (r_c + eps) + 200 m
    wide): the stress case, where near-optimal routes are many.
 4. Liveness: the families of avoidd/offline/trapgen.py flown headless with the route mission and
@@ -30,13 +32,17 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import gc
 import heapq
 import math
 import random
 import statistics
 import sys
 import time
+from collections.abc import Callable
+from functools import partial
 from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
 import shapely
@@ -56,9 +62,24 @@ from avoidd.planner.candidates import outline  # noqa: E402
 from avoidd.vehicle import VehicleLimits, VehicleState  # noqa: E402
 from avoidd.world import KnownWorld  # noqa: E402
 
+T = TypeVar("T")
 AIRCRAFT = VEHICLES["aircraft"]
 PITCH_RC = 7.0  # the field's grid pitch, in r_c
 FILL = 0.8  # share of the grid's cells holding an obstacle
+
+
+def timed(fn: Callable[[], T]) -> tuple[float, T]:
+    """(CPU seconds, result) of fn(), with the cyclic garbage collector run before and held off during it, as
+    timeit does: a collection of the 10,000-obstacle worlds the benchmark builds, falling into whichever plan
+    comes first after them, cost up to 5 ms of the same work (the same calls, in the same order) before this."""
+    gc.collect()
+    gc.disable()
+    try:
+        t = time.process_time()
+        out = fn()
+        return time.process_time() - t, out
+    finally:
+        gc.enable()
 
 
 def pct(xs: list[float], q: float) -> float:
@@ -111,9 +132,9 @@ def goal_plans(world: KnownWorld, lim: VehicleLimits, qs: list) -> tuple[list[fl
     times, routes = [], []
     for start, target in qs:
         planner = Planner(world, lim)  # cold: nothing memoised
-        t = time.process_time()
-        routes.append(planner.plan(start, target, 0.1 * lim.turn_radius_m))
-        times.append(time.process_time() - t)
+        dt, route = timed(lambda: planner.plan(start, target, 0.1 * lim.turn_radius_m))  # noqa: B023
+        routes.append(route)
+        times.append(dt)
     return times, routes
 
 
@@ -181,9 +202,7 @@ def section_goal(quick: bool) -> None:
             bq = qs[: (3 if n > 100 else 10) if quick else (5 if n > 100 else 30)]
             bt = []
             for start, target in bq:
-                t = time.process_time()
-                vg_dijkstra(world, lim, start, target)
-                bt.append(time.process_time() - t)
+                bt.append(timed(lambda: vg_dijkstra(world, lim, start, target))[0])  # noqa: B023
             ours = statistics.median(times[: len(bq)])
             base = (
                 f"{1e3 * statistics.median(bt):.0f} | {1e3 * pct(bt, 0.99):.0f} | "
@@ -195,6 +214,15 @@ def section_goal(quick: bool) -> None:
         print(f"| {n} | {len(qs)} | {p50:.1f} | {p99:.1f} | {fails} | {base} |")
 
 
+def after_change(
+    p: Planner, route: Route, hint: int, pose: VehicleState, target: tuple[float, float], arrival_m: float, repair: bool
+) -> Route | NoRoute:
+    """The route controller after a world change: the route if it still holds, else its repair or a new plan."""
+    if p.certify(route, hint):
+        return route
+    return p.replan(pose, target, arrival_m, route, hint) if repair else p.plan(pose, target, arrival_m)
+
+
 def section_replan(quick: bool) -> None:
     lim = AIRCRAFT
     rc = lim.turn_radius_m
@@ -202,7 +230,7 @@ def section_replan(quick: bool) -> None:
     qs = missions(world, lim, 40 if quick else 150, seed=7)
     print()
     print("## After a local change (CPU ms; 10,000 obstacles; 40 % along a route, an obstacle appears 4 r_c ahead)")
-    warm_t, cold_t, recert_t, kept = [], [], [], 0
+    scratch_t, repair_t, cold_t, recert_t, ratio, rejoined = [], [], [], [], [], 0
     for start, target in qs:
         planner = Planner(world, lim)
         route = planner.plan(start, target, 0.1 * rc)
@@ -214,31 +242,45 @@ def section_replan(quick: bool) -> None:
         ahead = route.locate(ax, ay, here.piece)
         nx, ny = -math.sin(ahead.heading_rad), math.cos(ahead.heading_rad)
         sep = 0.4 * rc + 2.0 * (rc + lim.tolerance_m)
-        for off, times in ((0.0, warm_t), (3.5 * rc, recert_t)):  # on the route, and beside it
+        for off in (0.0, 3.5 * rc):  # on the route, and beside it
             bx, by = ax + off * nx, ay + off * ny
             if any(world.obstacles[i].distance(bx, by) < sep for i in world.near(bx, by, 3 * rc)):
                 continue  # keep theorem 3's separation in the changed world
             changed = KnownWorld((*world.obstacles, Circle((bx, by), 0.4 * rc)), cell_m=world.cell_m)
-            warm = planner.with_world(changed)
-            t = time.process_time()
-            # what the controller does: re-certify the rest of the route, plan again only if it fails
-            r1: Route | NoRoute = route if warm.certify(route, here.piece) else warm.plan(pose, target, 0.1 * rc)
-            times.append(time.process_time() - t)
-            if off == 0.0:
-                kept += isinstance(r1, Route) and r1 is not route
-                t = time.process_time()
-                Planner(changed, lim).plan(pose, target, 0.1 * rc)
-                cold_t.append(time.process_time() - t)
-    print("| change | cases | p50 | p99 | max | cold plan p50 | cold plan p99 |")
-    print("|---|---:|---:|---:|---:|---:|---:|")
-    rows = (("on the route: replanned", warm_t, cold_t), ("3.5 r_c beside it: re-certified", recert_t, []))
-    for label, ts, cold in rows:
-        c = f"{1e3 * statistics.median(cold):.1f} | {1e3 * pct(cold, 0.99):.1f}" if cold else " | "
+            if off > 0.0:
+                warm = planner.with_world(changed)
+                recert_t.append(timed(partial(warm.certify, route, here.piece))[0])
+                continue
+            # what the controller does: re-certify the rest of the route, and when it fails, repair it
+            # (Planner.replan: re-join it beyond the change, within 1 + slack of the shortest) ...
+            args = (route, here.piece, pose, target, 0.1 * rc)
+            dt, r1 = timed(partial(after_change, planner.with_world(changed), *args, True))
+            repair_t.append(dt)
+            # ... as against a plan from scratch from there, with the same memo (what it did before repairs)
+            dt, r0 = timed(partial(after_change, planner.with_world(changed), *args, False))
+            scratch_t.append(dt)
+            cold_t.append(timed(partial(Planner(changed, lim).plan, pose, target, 0.1 * rc))[0])
+            if isinstance(r1, Route) and isinstance(r0, Route):
+                ratio.append(r1.length_m / r0.length_m)
+                rejoined += r1.repaired
+    print("| change | cases | p50 | p99 | max |")
+    print("|---|---:|---:|---:|---:|")
+    rows = (
+        ("on the route: re-certified, repaired", repair_t),
+        ("on the route: re-certified, planned from scratch", scratch_t),
+        ("on the route: a cold planner of the changed world", cold_t),
+        ("3.5 r_c beside it: re-certified", recert_t),
+    )
+    for label, ts in rows:
         print(
             f"| {label} | {len(ts)} | {1e3 * statistics.median(ts):.1f} | {1e3 * pct(ts, 0.99):.1f} | "
-            f"{1e3 * max(ts):.1f} | {c} |"
+            f"{1e3 * max(ts):.1f} |"
         )
-    print(f"(routes replanned round the new obstacle: {kept} of {len(warm_t)})")
+    print(
+        f"(repairs: {rejoined} of {len(ratio)} re-join the old route, the others end at a goal; length against "
+        f"the plan from scratch p50 {statistics.median(ratio):.4f}, max {max(ratio):.4f}; the repair's p99 / the "
+        f"plan's p99 = {pct(repair_t, 0.99) / pct(scratch_t, 0.99):.2f})"
+    )
 
 
 def section_lattice(quick: bool) -> None:
@@ -251,9 +293,8 @@ def section_lattice(quick: bool) -> None:
         g = rng.randrange(5, 40)
         start = VehicleState((g + 0.5) * pitch, (g + 0.5) * pitch, 0.0)  # on a lane, along it
         tx, ty = start.x_m + 3 * pitch, start.y_m + 2 * pitch
-        t = time.process_time()
-        r = Planner(world, THESIS).plan(start, (tx, ty + 0.5 * pitch), 100.0)
-        times.append(time.process_time() - t)
+        dt, r = timed(lambda: Planner(world, THESIS).plan(start, (tx, ty + 0.5 * pitch), 100.0))  # noqa: B023
+        times.append(dt)
         lengths.append(r.length_m / math.hypot(3 * pitch, 2.5 * pitch) if isinstance(r, Route) else math.nan)
     print()
     print("## Dense lattice (bench_supervisor's grid: gaps 2 (r_c + eps) + 200 m; missions 3 x 2.5 pitches)")

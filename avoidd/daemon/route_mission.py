@@ -224,7 +224,8 @@ class DaemonRoute:
             log.info("%s: %s", where, message)
             narrow = f", margin {e.narrowed_margin_m:.1f} m" if e.narrowed_margin_m > 0.0 else ""
             eps = "" if widened_eps_m is None else f", eps {widened_eps_m:.0f} m"
-            return [Say(INFO, "route", f"route {e.route_length_m:.0f} m ({e.reason.value}{narrow}{eps})")]
+            repair = ", repair" if e.repaired else ""
+            return [Say(INFO, "route", f"route {e.route_length_m:.0f} m ({e.reason.value}{repair}{narrow}{eps})")]
         if e.outcome is Outcome.KEPT:
             log.info("%s: %s", where, message)
             return []

@@ -72,6 +72,9 @@ class MoveChecker:
         self.first_witness_m = first_witness_m
         self.memo = memo
         self.validations = 0
+        # the keys of the ends a move may reach other than a circle of the graph (index -1 - e): the goals, by their
+        # point, then the circles a repair re-joins the old route on (repair.Rejoin), by their geometry
+        self.ends: list[tuple] = [("goal", *g) for g in goals]
 
     def crosses_member(self, line: Line) -> int:
         """An obstacle of the graph whose inner ring the tangent crosses (the vehicle would meet it), or -1.
@@ -93,7 +96,7 @@ class MoveChecker:
         """A circle by its geometry (a start circle, new at every plan, by its index; a goal by its point)."""
         g = self.graph
         if i < 0:
-            return ("goal", *self.goals[-1 - i])
+            return self.ends[-1 - i]
         if i < g.n_start:
             return ("start", i)
         return (g.cx[i], g.cy[i], g.r[i], g.s[i])
@@ -152,6 +155,11 @@ class MoveChecker:
             lines[key_line] = LineFact(ok, blockers, box)
             return ok, list(blockers)
         return True, []
+
+    def certify_piece(self, piece: Piece) -> Verdict:
+        """One piece at the witness clearance R + m, counted among the validations."""
+        self.validations += 1
+        return self._certify(piece, self.k.witness_m)
 
     def _certify(self, piece: Piece, need_m: float) -> Verdict:
         """The fast certificate at R + m, the general one at any other threshold (the first move's)."""

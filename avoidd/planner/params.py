@@ -43,6 +43,8 @@ class PlannerParams:
     corridor_rc: the start-target corridor's half width, in r_c, whose obstacles seed the graph (P5).
     margin_floor_m: the least margin a route may be planned with where its goal allows less than m (P3,
     `goalmargin.py`; None: eps / 10).
+    repair_slack: a repair after a local change ends on the old route once its length is within (1 + slack)
+    of the search's lower bound (P5 "Repair").
     """
 
     margin_m: float | None = None
@@ -51,12 +53,15 @@ class PlannerParams:
     max_expansions: int = 4000
     corridor_rc: float = 3.0
     margin_floor_m: float | None = None
+    repair_slack: float = 0.05
 
     def __post_init__(self) -> None:
         if self.margin_m is not None and not self.margin_m > 0.0:
             raise InputError("planner.margin_m", f"must be positive, got {self.margin_m!r}")
         if not self.turn_radius_factor >= 1.0:
             raise InputError("planner.turn_radius_factor", f"must be at least 1, got {self.turn_radius_factor!r}")
+        if not self.repair_slack >= 0.0:
+            raise InputError("planner.repair_slack", f"must be zero or positive, got {self.repair_slack!r}")
 
     def constants(self, limits: VehicleLimits) -> PlannerConstants:
         rc = limits.turn_radius_m

@@ -44,10 +44,12 @@ class PlanRequest(NamedTuple):
     reason: Reason
     target: tuple[float, float]
     arrival_radius_m: float
+    old: Route | None = None  # the route the world change failed, to repair (flown from piece from_index)
+    from_index: int = 0
 
     def run(self) -> Route | NoRoute:
         """The plan itself (pure, on immutable values: it may run in a worker thread)."""
-        return self.planner.plan(self.eff, self.target, self.arrival_radius_m)
+        return self.planner.replan(self.eff, self.target, self.arrival_radius_m, self.old, self.from_index)
 
 
 class RoutePilot:
@@ -166,7 +168,8 @@ class RoutePilot:
 
     def _request(self, eff: VehicleState, t_s: float, reason: Reason) -> PlanRequest:
         c = self.controller
-        return PlanRequest(self.state.planner, eff, t_s, reason, c.target, c.arrival_radius_m)
+        old, hint = self.controller.to_repair(self.state, reason)
+        return PlanRequest(self.state.planner, eff, t_s, reason, c.target, c.arrival_radius_m, old, hint)
 
     def _view(self, state: VehicleState, t_s: float) -> None:
         """What the sensor hits from here joins the seen surface (at the mapping's own period)."""

@@ -28,6 +28,7 @@ from avoidd.planner.clearance import Clearance, box_gap
 from avoidd.planner.goalmargin import freest_goal, goal_margin, no_goal_holds
 from avoidd.planner.params import PlannerConstants, PlannerParams
 from avoidd.planner.reach import cut_off_proof, free_space, target_proof
+from avoidd.planner.repair import Rejoin, rejoins_of
 from avoidd.planner.route import Line, Piece, Route
 from avoidd.planner.search import NoRoute, Search
 from avoidd.planner.witness import certify
@@ -145,6 +146,44 @@ class Planner:
             f"{found.reason}; with the margin the goal allows, {narrow.constants.margin_m:.2f} m: {again.reason}"
         )
 
+    def replan(
+        self,
+        start: VehicleState,
+        target: tuple[float, float],
+        arrival_radius_m: float,
+        old: Route | None = None,
+        from_index: int = 0,
+    ) -> Route | NoRoute:
+        """A plan after the world changed under route `old` (flown from piece `from_index`): its repair where one
+        is found (`repair`), else a plan (`plan`)."""
+        if old is not None:
+            repaired = self.repair(start, old, from_index, target, arrival_radius_m)
+            if repaired is not None:
+                return repaired
+        return self.plan(start, target, arrival_radius_m)
+
+    def repair(
+        self, start: VehicleState, old: Route, from_index: int, target: tuple[float, float], arrival_radius_m: float
+    ) -> Route | None:
+        """The route from `start` that re-joins `old` beyond the pieces this world fails (P5 "Repair"), or None.
+
+        `old` itself where all of it from `from_index` on holds. The old route is certified from its end back to
+        the last part that fails; the circles it turns on beyond, and circles tangent to its lines there, are ends
+        of the search, each with the old route from there (`repair.rejoins_of`). None where nothing is left to
+        re-join, the route was planned for another target or margin, or the search finds no route.
+        """
+        k = self.constants
+        if old.target != target or abs(old.margin_m - k.margin_m) > 1e-9 * k.margin_m:
+            return None
+        clr = self._memo.clearance
+        rejoins = rejoins_of(old, from_index, lambda p: certify(p, clr, k.rc, k.tol).ok, k.rho, k.rho)
+        if rejoins is None:
+            return old  # it holds from from_index on
+        if not rejoins:
+            return None
+        found = self._plan(start, target, arrival_radius_m, rejoins)
+        return found if isinstance(found, Route) else None
+
     def _narrowed(self, target: tuple[float, float], arrival_radius_m: float) -> tuple[Planner | None, str, bool]:
         """The planner of the margin the goal allows where it is below m and not below the floor, else None and
         why not; and whether no goal can end a route with m at all (`no_goal_holds`). Memoised."""
@@ -176,8 +215,14 @@ class Planner:
                 goals.append(freest_goal(self, target, arrival_radius_m, GOAL_DISC_SHARE))
         return goals
 
-    def _plan(self, start: VehicleState, target: tuple[float, float], arrival_radius_m: float) -> Route | NoRoute:
-        """One search with this planner's margin (P5)."""
+    def _plan(
+        self,
+        start: VehicleState,
+        target: tuple[float, float],
+        arrival_radius_m: float,
+        rejoins: list[Rejoin] | None = None,
+    ) -> Route | NoRoute:
+        """One search with this planner's margin (P5), with the ends a repair re-joins the old route on."""
         k = self.constants
         reach = k.free_m + k.rho + arrival_radius_m  # the arrival circles' reach: farther obstacles do not matter
         d_t, which = self.point_clearance(target[0], target[1], reach)
@@ -222,12 +267,16 @@ class Planner:
             arrival,
             memo.certs,
             memo.passages,
+            rejoins,
+            0.0 if rejoins is None else k.params.repair_slack,  # a repair only is weighted
         )
-        search.seed(k.params.corridor_rc * k.rc)
+        # a repair's graph: the corridor to where the old route is re-joined first (its nearest end); the rest
+        # joins when a move meets it
+        search.seed(k.params.corridor_rc * k.rc, _nearest_end(rejoins, start) if rejoins else None)
         result = search.run(k.params.max_expansions)
         memo.last = search
         if isinstance(result, Route):
-            return replace(result, margin_m=k.margin_m)
+            return replace(result, margin_m=k.margin_m, repaired=search.rejoined)
         return self._unless_cut_off(start, target, arrival_radius_m, result)
 
     def _unless_cut_off(
@@ -273,3 +322,9 @@ class Planner:
 
         ordered = sorted(pieces, key=gap) if added else pieces
         return all(certify(p, self._memo.clearance, k.rc, k.tol).ok for p in ordered)
+
+
+def _nearest_end(rejoins: list[Rejoin], start: VehicleState) -> tuple[float, float]:
+    """The point where the nearest re-join circle meets the old route (its departure)."""
+    best = min(rejoins, key=lambda r: math.hypot(r.cx - start.x_m, r.cy - start.y_m))
+    return (best.cx + best.radius_m * math.cos(best.phi_out), best.cy + best.radius_m * math.sin(best.phi_out))

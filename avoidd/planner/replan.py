@@ -21,9 +21,14 @@ Each tick `RouteController.step` looks for a reason to plan (`decide`, below, in
 * ``pushed``: the vehicle is off the route (cross-track beyond `off_route_m`, or heading beyond
   `off_heading_rad`), or the supervisor is avoiding: at most once per `replan_period_s`;
 * ``refresh``: the world changed since the last plan and the route still holds, but a shorter one
-  may have opened: at most once per `refresh_period_s`;
+  may have opened: at most once per `refresh_period_s`, and after `world_period_s` when the route is a
+  repair (below);
 * ``retry``: pointing or loitering, the world changed, or `retry_period_s` passed (a plan from
   another point may find what the last did not; a search that finds nothing costs the most).
+
+A plan for ``world`` repairs the route the change failed where it can (`Planner.replan`, P5
+"Repair": a route that re-joins it beyond the change, within 1 + slack of the shortest); the
+shortest follows as a ``refresh``.
 
 A plan is made from the next tick's effect state, and its outcome moves the automaton along one
 row of `TRANSITIONS`: ``planned`` to following, ``kept`` (no route found, the old one still
@@ -107,6 +112,7 @@ class PlanEvent(NamedTuple):
     route_length_m: float
     message: str
     narrowed_margin_m: float = 0.0  # a route planned with the smaller margin its goal allowed (P3): that margin
+    repaired: bool = False  # a repair that re-joins the route it replaces (P5 "Repair")
 
 
 class ControllerState(NamedTuple):
@@ -215,14 +221,24 @@ class RouteController:
             off = w.distance_m > off_m or abs(wrap_angle(eff.heading_rad - w.heading_rad)) > rules.off_heading_rad
             if off or avoiding:
                 return Reason.PUSHED
-        if changed and since >= rules.refresh_period_s:
+        repaired = cs.route is not None and cs.route.repaired
+        if changed and since >= (rules.world_period_s if repaired else rules.refresh_period_s):
             return Reason.REFRESH
         return None
+
+    def to_repair(self, cs: ControllerState, reason: Reason) -> tuple[Route | None, int]:
+        """The route a plan for `reason` repairs, and the piece it is flown from: the route the world change
+        failed, for ``world``; else (None, 0), a plan from scratch."""
+        if reason is Reason.WORLD and cs.stale and cs.route is not None and isinstance(cs.mission, RouteMission):
+            return cs.route, cs.mission.hint
+        return None, 0
 
     def _plan(
         self, cs: ControllerState, eff: VehicleState, t_s: float, reason: Reason, valid: bool = True
     ) -> ControllerState:
-        return self.adopt(cs, eff, t_s, reason, cs.planner.plan(eff, self.target, self.arrival_radius_m), valid)
+        old, hint = self.to_repair(cs, reason)
+        result = cs.planner.replan(eff, self.target, self.arrival_radius_m, old, hint)
+        return self.adopt(cs, eff, t_s, reason, result, valid)
 
     def adopt(
         self,
@@ -237,10 +253,13 @@ class RouteController:
         if isinstance(result, Route):
             outcome, phase = Outcome.PLANNED, TRANSITIONS[cs.phase][Outcome.PLANNED]
             narrowed = self._narrowed(result)
-            message = f"route of {result.length_m:.0f} m{narrowed}"
-            event = PlanEvent(t_s, reason, outcome, result.length_m, message, result.margin_m if narrowed else 0.0)
+            repaired = ", repaired: re-joins the route it replaces (the shortest follows)" if result.repaired else ""
+            message = f"route of {result.length_m:.0f} m{narrowed}{repaired}"
+            margin = result.margin_m if narrowed else 0.0
+            event = PlanEvent(t_s, reason, outcome, result.length_m, message, margin, result.repaired)
             follow = RouteMission(result, self.limits)
-            return ControllerState(phase, follow, cs.planner, result, t_s, (*cs.log, event))
+            # a repair leaves the world marked changed: the shortest route is planned as a refresh
+            return ControllerState(phase, follow, cs.planner, result, t_s, (*cs.log, event), result.repaired)
         if cs.phase is Phase.FOLLOWING and valid and cs.route is not None and not result.proven:
             event = PlanEvent(t_s, reason, Outcome.KEPT, cs.route.length_m, f"kept the route: {result.reason}")
             return cs._replace(last_plan_s=t_s, log=(*cs.log, event), changed=False)

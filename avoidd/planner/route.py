@@ -103,6 +103,8 @@ class Route:
     certified_m: every point has a maneuver centre at least this far from every obstacle (r_c + eps
     + m), but for the first move, certified at first_move_m (at most that: what the start had, P7).
     margin_m: the m it was certified with (the planner's, or the smaller one its goal allowed, P3).
+    repaired: a repair after a local change (P5 "Repair"): it re-joins the route it replaces beyond the
+    change, within (1 + repair_slack) of the shortest chain through the search's circles; not the shortest.
     """
 
     pieces: tuple[Piece, ...]
@@ -112,6 +114,7 @@ class Route:
     certified_m: float = 0.0
     first_move_m: float = 0.0
     margin_m: float = 0.0
+    repaired: bool = False
 
     @staticmethod
     def of(

@@ -17,6 +17,12 @@ state extends that prefix, a shorter one is known at once). A move that fails is
 obstacles that blocked it join the graph with their circles if they were not in it, and the
 search starts again with what it learned. The first goal popped with a certified move ends the
 search: the shortest certified chain through the graph's circles.
+
+A repair after a local change (P5 "Repair") gives the search more ends (`repair.Rejoin`): circles
+on which it re-joins the old route beyond the change, each with the old route from there, which holds
+in the new world. A move onto one is keyed at its route's exact length (the arc on to the old
+departure, then the old tail), every other move at g + w h with w = 1 + slack (weighted A*): the
+route found is within w of the shortest chain through the graph's circles.
 """
 
 from __future__ import annotations
@@ -40,6 +46,7 @@ from avoidd.planner.clearance import Clearance
 from avoidd.planner.dubins import dubins_length
 from avoidd.planner.moves import Graph, MoveChecker
 from avoidd.planner.params import PlannerConstants
+from avoidd.planner.repair import Rejoin
 from avoidd.planner.route import Arc, Line, Piece, Route
 from avoidd.planner.tangents import sweep_rad, sweeps_rad, tangents
 from avoidd.vehicle import VehicleState
@@ -85,6 +92,8 @@ class Search:
         arrival: list[CircleSpec] | None = None,
         memo: CertMemo | None = None,
         passages_of: dict[tuple[int, float, float], list[CircleSpec]] | None = None,
+        rejoins: list[Rejoin] | None = None,
+        slack: float = 0.0,
     ) -> None:
         self.clr = clearance
         self.k = k
@@ -98,6 +107,16 @@ class Search:
         self.passages_of = {} if passages_of is None else passages_of  # and their passage circles, by target
         self.graph = Graph()
         self.checker = MoveChecker(self.graph, clearance, k, goals, first_witness_m, memo or CertMemo())
+        self.rejoins = rejoins or []
+        self.checker.ends += [(r.cx, r.cy, r.radius_m, r.direction) for r in self.rejoins]
+        self.weight = 1.0 + slack  # a repair's: f = g + w h (weighted A*, within w of the optimum)
+        self.rejoined = False  # the route found re-joins the old one (a repair)
+        # radius, departure angle, direction and tail length of each re-join circle
+        self._rejoin_arrays = (
+            np.array([(q.radius_m, q.phi_out, float(q.direction), q.tail_m) for q in self.rejoins], dtype=float)
+            .reshape(-1, 4)
+            .T
+        )
         self.expansions = 0
         self.restarts = 0
         sx, sy, th = start
@@ -113,10 +132,10 @@ class Search:
         self._fans: dict[int, tuple] = {}  # circle -> (graph size, its tangents): see _expand
         self._target_arrays: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] = (np.zeros(0),) * 4
 
-    def seed(self, corridor_m: float) -> None:
-        """Put the obstacles near the straight line from the start to the target into the graph."""
+    def seed(self, corridor_m: float, to: tuple[float, float] | None = None) -> None:
+        """Put the obstacles near the straight line from the start to the target (or to `to`) into the graph."""
         sx, sy = self.start.x_m, self.start.y_m
-        tx, ty = self.target
+        tx, ty = self.target if to is None else to
         box = (min(sx, tx), min(sy, ty), max(sx, tx), max(sy, ty))
         world = self.clr.world
         for i in self.clr.near(box, corridor_m):
@@ -212,11 +231,18 @@ class Search:
                 if grew:
                     return None
                 continue
+            end: tuple[Piece, ...] = ()
+            if j < -len(self.goals):
+                ok, end, blockers = self._rejoin(-1 - j - len(self.goals), moves[8][rank])
+                if not ok:
+                    if any([self._join(b) for b in blockers]):
+                        return None
+                    continue
             closed.add((j, st.circle))
             arc = Arc(g.cx[st.circle], g.cy[st.circle], g.r[st.circle], g.s[st.circle], st.phi_in, moves[3][rank])
-            line = Line(moves[4][rank], moves[5][rank], moves[6][rank], moves[7][rank])
             if j < 0:
-                return self._route(states, si, (arc, line))
+                self.rejoined = bool(end)
+                return self._route(states, si, (arc, line, *end))
             states.append(_State(j, st.circle, si, moves[8][rank], moves[2][rank], (arc, line)))
             on_circle.setdefault(j, []).append(len(states) - 1)
             self.expansions += 1
@@ -227,6 +253,22 @@ class Search:
             f"no certified route through the circles of {len(g.members)} obstacles (every way brings a maneuver "
             f"centre within r_c + eps + m = {self.k.witness_m:.1f} m of an obstacle)"
         )
+
+    def _rejoin(self, e: int, phi_in: float) -> tuple[bool, tuple[Piece, ...], list[int]]:
+        """The old route from arrival angle phi_in on re-join circle e: the arc to its departure, then its tail.
+
+        The part of the arc the old route flew is certified in the new world already (its tail was); an arc
+        that starts before it is certified for the rest. Returns whether it holds, the pieces, the blockers.
+        """
+        rj = self.rejoins[e]
+        sw = sweep_rad(phi_in, rj.phi_out, rj.direction, rj.radius_m)
+        arc = Arc(rj.cx, rj.cy, rj.radius_m, rj.direction, phi_in, sw)
+        extra = sw - rj.certified_rad
+        if extra > 1e-9:
+            v = self.checker.certify_piece(arc._replace(sweep_rad=extra))
+            if not v.ok:
+                return False, (), list(v.blockers)
+        return True, (arc, *rj.tail), []
 
     def _refined(self, cost: float, qx: float, qy: float, heading: float, best_f: float | None) -> float | None:
         """cost + the Dubins length from the arrival pose to the nearest goal, when that puts the move behind
@@ -240,7 +282,7 @@ class Search:
         rc = self.k.rc
         if len(self.goals) == 1:
             gx, gy = self.goals[0]
-            f_d = cost + dubins_length(qx, qy, heading, gx, gy, rc)
+            f_d = cost + self.weight * dubins_length(qx, qy, heading, gx, gy, rc)
             return f_d if f_d > best_f else None
         order = sorted((math.hypot(gx - qx, gy - qy), gx, gy) for gx, gy in self.goals)
         least = math.inf
@@ -248,9 +290,9 @@ class Search:
             if straight >= least:
                 break
             least = min(least, dubins_length(qx, qy, heading, gx, gy, rc))
-            if cost + least <= best_f:
+            if cost + self.weight * least <= best_f:
                 return None
-        return cost + least
+        return cost + self.weight * least
 
     def _dominated(self, states: list[_State], here: list[int] | tuple[()], j: int, phi: float, g_new: float) -> bool:
         """Does a state expanded on circle j reach angle phi along j's certified prefix at no more cost?
@@ -282,19 +324,22 @@ class Search:
         if fan is None or fan[0] != n_targets:  # the tangents out of circle i, once per graph size
             fan = (n_targets, *self._fan(i))
             self._fans[i] = fan
-        _, idx, px, py, qx, qy, ln, phi_out, phi_j, hq = fan
+        _, idx, px, py, qx, qy, ln, phi_out, phi_j, hq, rejoin = fan
         if not len(idx):
             return
         sw = sweeps_rad(st.phi_in, phi_out, sa, ra)
         cost = st.g + ra * sw + ln
-        f = cost + hq
-        n_c = n_targets - len(self.goals)
+        if rejoin is None:
+            f = cost + hq if self.weight == 1.0 else cost + self.weight * hq
+        else:  # a repair's ends: their exact length; the rest weighted
+            f = np.where(rejoin, cost + hq, cost + self.weight * hq)
+        n_c = n_targets - len(self.goals) - len(self.rejoins)
         j = np.where(idx >= n_c, -1 - (idx - n_c), idx + g.n_start)
         order = np.argsort(f, kind="stable")
         st.moves = tuple(np.stack((f, j, cost, sw, px, py, qx, qy, phi_j))[:, order].tolist())
         heapq.heappush(heap, (st.moves[0][0], -st.moves[2][0], si, 0, 0))
 
-    def _fan(self, i: int) -> tuple[np.ndarray, ...]:
+    def _fan(self, i: int) -> tuple[np.ndarray | None, ...]:
         """The tangents out of circle i to every target circle and goal, with their angles and heuristic."""
         g = self.graph
         a = (g.cx[i], g.cy[i])
@@ -304,14 +349,23 @@ class Search:
             ok[i - g.n_start] = False
         idx = np.flatnonzero(ok)
         px, py, qx, qy, ln = px[idx], py[idx], qx[idx], qy[idx], ln[idx]
-        is_goal = idx >= len(bx) - len(self.goals)
+        n_rj = len(self.rejoins)
+        first_goal = len(bx) - len(self.goals) - n_rj
+        is_goal = (idx >= first_goal) & (idx < len(bx) - n_rj)
         phi_j = np.where(is_goal, 0.0, np.arctan2(qy - by[idx], qx - bx[idx]))
         # the straight distance to the goals' disc (every goal within goal_spread_m of the target): a lower
         # bound of the distance to each goal, 1-Lipschitz, so admissible and consistent
         tx, ty = self.target
         hq = np.maximum(np.hypot(qx - tx, qy - ty) - self.goal_spread_m, 0.0)
         hq[is_goal] = 0.0
-        return idx, px, py, qx, qy, ln, np.arctan2(py - a[1], px - a[0]), phi_j, hq
+        rejoin = None
+        if n_rj:
+            # a re-join circle's end: the arc on to the old departure, then the old tail (exact)
+            rejoin = idx >= len(bx) - n_rj
+            e = idx[rejoin] - (len(bx) - n_rj)
+            rj = self._rejoin_arrays
+            hq[rejoin] = rj[0][e] * sweeps_rad(phi_j[rejoin], rj[1][e], rj[2][e], rj[0][e]) + rj[3][e]
+        return idx, px, py, qx, qy, ln, np.arctan2(py - a[1], px - a[0]), phi_j, hq, rejoin
 
     def _targets(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Every circle a move may end on (the non-start ones), then the goals as circles of radius 0."""
@@ -320,11 +374,13 @@ class Search:
         if self._targets_for != key:
             cx, cy, r, s = (v[g.n_start :] for v in g.arrays)
             goals = np.array(self.goals, dtype=float).reshape(-1, 2)
+            rj = [(q.cx, q.cy, q.radius_m, float(q.direction)) for q in self.rejoins]
+            ends = np.array(rj, dtype=float).reshape(-1, 4)
             self._target_arrays = (
-                np.concatenate([cx, goals[:, 0]]),
-                np.concatenate([cy, goals[:, 1]]),
-                np.concatenate([r, np.zeros(len(goals))]),
-                np.concatenate([s, np.ones(len(goals))]),
+                np.concatenate([cx, goals[:, 0], ends[:, 0]]),
+                np.concatenate([cy, goals[:, 1], ends[:, 1]]),
+                np.concatenate([r, np.zeros(len(goals)), ends[:, 2]]),
+                np.concatenate([s, np.ones(len(goals)), ends[:, 3]]),
             )
             self._targets_for = key
         return self._target_arrays

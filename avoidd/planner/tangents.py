@@ -75,8 +75,10 @@ def sweep_rad(phi_in: float, phi_out: float, direction: int, radius_m: float) ->
     return s
 
 
-def sweeps_rad(phi_in: float, phi_out: FloatArray, direction: int, radius_m: float) -> FloatArray:
-    """`sweep_rad` for many departure angles."""
+def sweeps_rad(
+    phi_in: float | FloatArray, phi_out: FloatArray, direction: int | FloatArray, radius_m: float | FloatArray
+) -> FloatArray:
+    """`sweep_rad` for many departure angles (and, element by element, many circles)."""
     s = (direction * (phi_out - phi_in)) % TWO_PI
     tiny = (radius_m * s < SWEEP_SNAP_M) | (radius_m * (TWO_PI - s) < SWEEP_SNAP_M)
     return np.where(tiny, 0.0, s)
