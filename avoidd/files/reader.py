@@ -291,3 +291,18 @@ def bulk_loading() -> Iterator[None]:
             if gc.get_count()[0] > FREEZE_AFTER_OBJECTS:
                 gc.freeze()
             gc.enable()
+
+
+def settle_collector() -> None:
+    """Collect once, then move every object alive to the collector's permanent generation (`gc.freeze`).
+
+    Called by a process that flies (`avoidd run`, `avoidd --sim`, sim-bridge's emulator) once it is set up and
+    before the flight: what is alive then (the modules imported, NumPy's, shapely's and pymavlink's tables, the
+    configuration, the world) lives as long as the process, and a full pass of the collector over it took 96 ms
+    of the daemon's event loop 3.8 s into `avoidd --sim examples/fig7_13_mixed.yaml --speedup 2` (at speedup 2 a
+    position 192 ms late: one latency warning in every run). Afterwards a pass walks only what the flight made.
+    Frozen objects are still freed by reference counting; a cycle among them, left from setting up, would be
+    kept (the collection first frees the cycles there are).
+    """
+    gc.collect()
+    gc.freeze()

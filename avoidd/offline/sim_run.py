@@ -43,7 +43,7 @@ from avoidd.daemon.control import TickReport
 from avoidd.daemon.service import Service, ServiceError
 from avoidd.daemon.transport import open_transport
 from avoidd.errors import InputError
-from avoidd.files.reader import MAX_TEXT_BYTES, prepare_output_dir
+from avoidd.files.reader import MAX_TEXT_BYTES, prepare_output_dir, settle_collector
 from avoidd.files.scenario import Scenario, load_scenario
 from avoidd.files.tlog import TlogWriter
 from avoidd.offline.outputs import write_outputs
@@ -87,7 +87,9 @@ def run_daemon(config_path: str, log_level: str | None = None, max_bytes: int = 
         loop = asyncio.get_running_loop()
         for sig in (signal.SIGINT, signal.SIGTERM):
             loop.add_signal_handler(sig, task.cancel)
-        await Service(cfg).run()
+        svc = Service(cfg)
+        settle_collector()  # what the daemon holds for the flight is never scanned again (reader.settle_collector)
+        await svc.run()
 
     try:
         asyncio.run(main())
@@ -247,6 +249,7 @@ async def fly(
                 modes.append((_vehicle_time_s(svc, clock), r.decision.mode))
 
         svc = Service(cfg, clock=clock, transport=transport, tap=tap, on_tick=on_tick)
+        settle_collector()
         wall0 = time.perf_counter()
         cmd = emulator_command(
             scenario_path, port, speedup=speedup, autopilot=autopilot, vehicle_type=vehicle_type, trajectory=traj_path,
