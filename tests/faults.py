@@ -29,6 +29,7 @@ from avoidd.daemon.service import Service
 from avoidd.daemon.setpoints import fixed_wing
 from avoidd.files.scenario import Scenario, load_scenario
 from sim_bridge import DEFAULT_ORIGIN, Emulator, ScaledClock
+from tests.collector import flight_collector
 
 SETPOINTS = {"SET_POSITION_TARGET_LOCAL_NED", "SET_ATTITUDE_TARGET"}
 CHANGE_HEADING = mavlink.MAV_CMD_GUIDED_CHANGE_HEADING
@@ -278,7 +279,26 @@ async def flight(
     ground_station: tuple[str, int] | None = None,
     **config: object,
 ) -> AsyncIterator[Flight]:
-    """The emulator on udpin, (a faulty proxy,) the daemon on udpout: a flight in progress."""
+    """The emulator on udpin, (a faulty proxy,) the daemon on udpout: a flight in progress (no pass of the collector
+    over the test process meanwhile: tests/collector.py)."""
+    with flight_collector():
+        async with _flight(scenario_path, speedup, faults, autopilot, vehicle_type, emulator_kwargs, link,
+                           ground_station, config) as f:  # fmt: skip
+            yield f
+
+
+@asynccontextmanager
+async def _flight(
+    scenario_path: Path,
+    speedup: float,
+    faults: Faults | None,
+    autopilot: str,
+    vehicle_type: str,
+    emulator_kwargs: dict[str, object] | None,
+    link: str,
+    ground_station: tuple[str, int] | None,
+    config: dict[str, object],
+) -> AsyncIterator[Flight]:
     sc = load_scenario(scenario_path)
     clock = ScaledClock(speedup)
     emu = Emulator(sc, autopilot=autopilot, vehicle_type=vehicle_type, clock=clock, **(emulator_kwargs or {}))

@@ -27,6 +27,7 @@ from avoidd.daemon.service import Service
 from avoidd.files.scenario import load_scenario
 from avoidd.supervisor import Mode
 from sim_bridge import DEFAULT_ORIGIN, Emulator, ScaledClock
+from tests.collector import flight_collector
 from tests.faults import Audit, assert_within_turn_limit, audit_for
 
 SMALL = """
@@ -94,7 +95,13 @@ def commanding_ticks(reports: list[TickReport], times: list[float]) -> Callable[
     return during
 
 
-async def fly(
+async def fly(scenario_path: Path, config: dict[str, Any], **options: Any) -> Flight:
+    """Fly (`_fly`'s options) with no pass of the collector over the test process mid-flight (tests/collector.py)."""
+    with flight_collector():
+        return await _fly(scenario_path, config, **options)
+
+
+async def _fly(
     scenario_path: Path,
     config: dict[str, Any],
     *,
