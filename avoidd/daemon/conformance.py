@@ -35,7 +35,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from avoidd.daemon.config import Conformance
-from avoidd.daemon.jumps import Jump
+from avoidd.daemon.jumps import Jump, JumpBounds
 from avoidd.vehicle import VehicleLimits
 
 log = logging.getLogger("avoidd.conformance")
@@ -323,3 +323,31 @@ class ConformanceWatch:
     def tolerance_m(self) -> float:
         """epsilon now: eps_0, widened while the vehicle departs (at most by r_c), returning once it conforms."""
         return self._eps if self._eps is not None else self.limits.tolerance_m
+
+    def rebuild_tolerance_m(self) -> float | None:
+        """The epsilon to rebuild the supervisor with, or None: the watch's, once it is 10 % above the one flown
+        (widened), or it has returned by EPS_REBUILD_FRACTION eps_0 or to eps_0 (narrowing keeps every viable
+        maneuver viable: its centre stays r_c + eps_0 < r_c + eps away)."""
+        eps, now_eps, eps0 = self.tolerance_m(), self.limits.tolerance_m, self.configured_m
+        if eps > now_eps * 1.1:
+            log.warning(
+                "vehicle departs from the unicycle model (%s): tolerance widened from %.2f to %.2f m",
+                self.reason,
+                now_eps,
+                eps,
+            )
+            return eps
+        if eps < now_eps and (now_eps - eps >= EPS_REBUILD_FRACTION * eps0 or eps <= eps0):
+            log.debug("tolerance returning: %.2f -> %.2f m (configured %.2f m)", now_eps, eps, eps0)
+            return eps
+        return None
+
+
+def jump_bounds(c: Conformance, lim: VehicleLimits, speed_m_s: float) -> JumpBounds:
+    """U_max = U (1 + speed tolerance), omega_bound = 1.5 omega_max (1 + turn-rate tolerance) (docs/link.md), with
+    `speed_m_s` U (in wind the largest ground speed)."""
+    return JumpBounds(
+        speed_m_s * (1.0 + c.speed_tolerance),
+        JUMP_TURN_FACTOR * lim.max_turn_rate_rad_s * (1.0 + c.turn_rate_tolerance),
+        c.position_noise_m, c.heading_noise_rad, lim.turn_radius_m,
+    )  # fmt: skip

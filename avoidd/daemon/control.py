@@ -11,7 +11,8 @@ it (the injectable clock lives in the shell):
    planner's route, `avoidd.daemon.route_mission`). For ``mission: autopilot`` the mission command is the
    vehicle's own measured turn rate: a synthetic target far ahead on the course the vehicle is turning
    onto makes the point-and-go law return exactly that rate (so `avoidd.supervisor` is used as it is);
-   while the daemon has the vehicle, the target is frozen on the course the mission was flying.
+   while the daemon has the vehicle, the target is frozen on the course the mission was flying
+   (`avoidd.daemon.autopilot_mission`).
 3. The phase of `avoidd.daemon.engage` (whether the daemon may command at all). It does
    not engage while something it needs is missing (`avoidd.daemon.refusals`): telemetry
    slower or older than epsilon covers, a vehicle departing from the model with on_departure
@@ -34,6 +35,7 @@ import math
 from dataclasses import dataclass, field, replace
 
 from avoidd.daemon import conformance as cf
+from avoidd.daemon.autopilot_mission import AutopilotTarget
 from avoidd.daemon.blind import DeadReckoning
 from avoidd.daemon.config import Config
 from avoidd.daemon.engage import Facts, Phase, next_phase
@@ -41,10 +43,10 @@ from avoidd.daemon.jumps import JumpBounds, JumpWatch
 from avoidd.daemon.protocol import Attitude, Heartbeat, Position, guided_custom_mode, is_guided, mode_name
 from avoidd.daemon.refusals import Refusals
 from avoidd.daemon.tick_values import Command, Sample, Telemetry, TickReport
-from avoidd.daemon.timing import SendLead, carried, prediction_margin_m
+from avoidd.daemon.timing import SendLead, measured, prediction_margin_m
 from avoidd.daemon.wind_control import WindControl
 from avoidd.supervisor import Decision, Mode, Supervisor
-from avoidd.vehicle import DelayLine, VehicleLimits, VehicleState, wrap_angle
+from avoidd.vehicle import DelayLine, VehicleLimits, VehicleState
 from avoidd.wind.margins import TrackMargins
 from avoidd.world import KnownWorld
 
@@ -54,7 +56,6 @@ __all__ = ["Command", "Controller", "Sample", "Telemetry", "TickReport"]
 
 MODE_RETRY_S = 0.25  # a mode request not yet seen in the heartbeat is repeated this often
 STOPPED_FRACTION = 0.5  # below this fraction of U the vehicle counts as stopped
-SYNTHETIC_TARGET_RADII = 200.0  # how far ahead (in turn radii) the autopilot mission's synthetic target lies
 
 
 @dataclass
@@ -86,7 +87,7 @@ class Controller:
         self.judge_turns_from_s = -math.inf  # the turn rate is judged once commands sent in COMMANDING act
         self.jumps = JumpWatch(self._jump_bounds())
         self._sample_times = (0.0, 0.0)  # (position, attitude) sample times of the last measured_state
-        self.frozen_target: tuple[float, float] | None = None
+        self.autopilot = AutopilotTarget()  # mission: autopilot's target (autopilot_mission.py)
         self.stopped = False
         self.refusing = False
         self.requested_s = -math.inf
@@ -146,46 +147,27 @@ class Controller:
         self.jumps.bounds = self._jump_bounds()
 
     def _jump_bounds(self) -> JumpBounds:
-        """U_max = U (1 + speed tolerance), omega_bound = 1.5 omega_max (1 + turn-rate tolerance) (docs/link.md)."""
-        c, lim = self.cfg.conformance, self.limits
-        speed = lim.speed_m_s if self.wind is None else self.wind.ground_speed_max_m_s(lim)  # wind: over the ground
-        return JumpBounds(
-            speed * (1.0 + c.speed_tolerance),
-            cf.JUMP_TURN_FACTOR * lim.max_turn_rate_rad_s * (1.0 + c.turn_rate_tolerance),
-            c.position_noise_m, c.heading_noise_rad, lim.turn_radius_m,
-        )  # fmt: skip
+        """The jumps' bounds (`conformance.jump_bounds`) at U, in wind at the largest ground speed."""
+        speed = self.limits.speed_m_s if self.wind is None else self.wind.ground_speed_max_m_s(self.limits)  # wind
+        return cf.jump_bounds(self.cfg.conformance, self.limits, speed)
 
     # ---------------------------------------------------------------- the tick
 
     def measured_state(self, now_s: float, tel: Telemetry) -> tuple[VehicleState, float] | None:
-        """The state at `now_s` (propagated with the unicycle) and the telemetry's age, or None."""
-        if tel.position is None or tel.attitude is None:
+        """The state at `now_s` and the telemetry's age (`timing.measured`), or None; carried with our commands
+        once those sent in COMMANDING act (docs/timing.md)."""
+        ours = self.phase is Phase.COMMANDING and now_s >= self.judge_turns_from_s
+        m = measured(tel, self.ages, now_s, self.limits.speed_m_s, self.memory.line if ours else DelayLine(), self.wind)
+        if m is None:
             return None
-        pos: Position = tel.position.value  # type: ignore[assignment]
-        att: Attitude = tel.attitude.value  # type: ignore[assignment]
-        t_pos = self.ages.sample_time(tel.position.rx_s, pos.time_boot_ms)
-        t_att = self.ages.sample_time(tel.attitude.rx_s, att.time_boot_ms)
-        self.delivery_lag_s = tel.position.rx_s - t_pos
-        self._sample_times = (t_pos, t_att)
-        if self.wind is not None:  # wind: the ground track (x, y, course), converted once here
-            state = self.wind.measured(pos, att, t_pos, t_att, now_s, self.limits.speed_m_s)
-            return state, max(now_s - tel.position.rx_s, now_s - tel.attitude.rx_s, max(0.0, now_s - t_pos))
-        heading = wrap_angle(att.heading_rad + att.turn_rate_rad_s * (t_pos - t_att))
-        age = max(0.0, now_s - t_pos)
-        speed = pos.speed_m_s if pos.speed_m_s > 0.2 * self.limits.speed_m_s else self.limits.speed_m_s
-        ours = self.phase is Phase.COMMANDING and now_s >= self.judge_turns_from_s  # our commands fly the vehicle:
-        line = self.memory.line if ours else DelayLine()  # carried with them (docs/timing.md), else at its rate
-        state = carried(VehicleState(pos.x_m, pos.y_m, heading), att.turn_rate_rad_s, line, t_pos, t_pos + age, speed)
-        return state, max(now_s - tel.position.rx_s, now_s - tel.attitude.rx_s, age)
+        self.delivery_lag_s, self._sample_times = m.delivery_lag_s, m.sample_times
+        return m.state, m.age_s
 
     def _supervise(self, now_s: float, state: VehicleState, turn_rate_rad_s: float) -> Decision:
         sup = self.supervisor
-        if self.cfg.mission == "autopilot":
-            if self.phase in (Phase.COMMANDING, Phase.BLIND, Phase.HANDING_BACK) and self.frozen_target is not None:
-                target = self.frozen_target
-            else:
-                target = self._synthetic_target(state, turn_rate_rad_s)
-                self.frozen_target = None
+        if self.cfg.mission == "autopilot":  # the vehicle's own turn rate as point-and-go's (autopilot_mission.py)
+            held = self.phase in (Phase.COMMANDING, Phase.BLIND, Phase.HANDING_BACK)
+            self.autopilot, target = self.autopilot.target(held, state, self.memory.line, sup.limits, turn_rate_rad_s)
             sup = replace(sup, target=target)
         self.memory, d = sup.step(self.memory, state, now_s)
         if self.cfg.mission in ("point_and_go", "route") and not self.arrived and self.cfg.target is not None:
@@ -193,19 +175,9 @@ class Controller:
             if math.hypot(tx - state.x_m, ty - state.y_m) <= self.arrival_radius_m:
                 self.arrived = True
                 log.info("target reached at (%.1f, %.1f); still supervising", state.x_m, state.y_m)
-        if self.cfg.mission == "autopilot" and d.mode.avoiding and self.frozen_target is None:
-            # The course the mission was on when the maneuver started: what the release rule rolls out.
-            self.frozen_target = self._synthetic_target(d.effect_state, 0.0)
+        if self.cfg.mission == "autopilot":  # frozen as a maneuver starts: what the release rule rolls out
+            self.autopilot = self.autopilot.decided(d, self.memory.line, sup.limits)
         return d
-
-    def _synthetic_target(self, state: VehicleState, turn_rate_rad_s: float) -> tuple[float, float]:
-        """A target for which point_and_go(effect state) = the vehicle's own turn rate: theta_e + 2 tau omega."""
-        lim = self.supervisor.limits
-        eff, _ = self.memory.line.advance(state, 0.0, lim.delay_s, lim.speed_m_s)
-        rate = max(-lim.max_turn_rate_rad_s, min(lim.max_turn_rate_rad_s, turn_rate_rad_s))
-        bearing = eff.heading_rad + 2.0 * lim.step_s * rate
-        d = SYNTHETIC_TARGET_RADII * lim.turn_radius_m
-        return (eff.x_m + d * math.cos(bearing), eff.y_m + d * math.sin(bearing))
 
     def tick(self, now_s: float, tel: Telemetry) -> tuple[Command, TickReport]:
         """One control tick at `now_s` (the service clock)."""
@@ -403,17 +375,7 @@ class Controller:
         return None
 
     def _apply_conformance(self) -> None:
-        """The supervisor's epsilon follows the watch's: widened by 10 % steps, returned by 5 % steps of eps_0."""
-        eps, now_eps, eps0 = self.watch.tolerance_m(), self.limits.tolerance_m, self.watch.configured_m
-        if eps > now_eps * 1.1:
-            log.warning(
-                "vehicle departs from the unicycle model (%s): tolerance widened from %.2f to %.2f m",
-                self.watch.reason,
-                now_eps,
-                eps,
-            )
-            self._rebuild(replace(self.limits, tolerance_m=eps))
-        elif eps < now_eps and (now_eps - eps >= cf.EPS_REBUILD_FRACTION * eps0 or eps <= eps0):
-            # Narrowing keeps every viable maneuver viable (its centre stays r_c + eps_0 < r_c + eps away).
-            log.debug("tolerance returning: %.2f -> %.2f m (configured %.2f m)", now_eps, eps, eps0)
+        """The supervisor's epsilon follows the watch's (`ConformanceWatch.rebuild_tolerance_m`)."""
+        eps = self.watch.rebuild_tolerance_m()
+        if eps is not None:
             self._rebuild(replace(self.limits, tolerance_m=eps))

@@ -11,18 +11,21 @@ only once the daemon has read the autopilot's parameters.
 
 from __future__ import annotations
 
+import asyncio
 import functools
 import logging
 from collections.abc import Callable, Sequence
 from typing import Any
 
+from avoidd.daemon.control import Controller
+from avoidd.daemon.guarantee_checks import obstacle_names
 from avoidd.daemon.refusals import Refusals
 from avoidd.errors import InputError
 from avoidd.guarantees import check_world
 from avoidd.vehicle import VehicleLimits
 from avoidd.world import KnownWorld
 
-__all__ = ["fence_problem", "judged_here", "set_verdict"]
+__all__ = ["FenceJudge", "fence_problem", "judged_here", "set_verdict"]
 
 log = logging.getLogger("avoidd.service")
 
@@ -66,3 +69,40 @@ def set_verdict(refusals: Refusals, why: str | None) -> None:
         else:
             log.info("the fence keeps the guarantee's separation again")
     refusals.block("fence", why)
+
+
+class FenceJudge:
+    """The daemon's verdict on the world it flies, where it judges one (`judged_here`): `verdict` in a worker
+    thread, `first` on the controller's first world, `installed` on each fence installed into it.
+
+    `base_count`: how many obstacles come before the fence's (the configured world's; None without a fence:
+    every obstacle is the configured world's).
+    """
+
+    def __init__(self, cfg: Any, base_count: int | None, sensing: bool) -> None:
+        self.cfg, self.base_count, self.fence, self.sensing = cfg, base_count, base_count is not None, sensing
+
+    def judged(self, world: KnownWorld) -> bool:
+        return judged_here(self.cfg, self.fence, world, self.sensing)
+
+    def verdict(self, world: KnownWorld, lim: VehicleLimits) -> str | None:
+        """Why `world` voids theorem 3 or holds the target (pure: it runs in a worker thread)."""
+        base = self.base_count if self.base_count is not None else len(world.obstacles)
+        return fence_problem(world, base, lambda: obstacle_names(self.cfg), lim, self.cfg.target)
+
+    async def first(self, c: Controller, world: KnownWorld) -> None:
+        """The verdict on the world the controller `c` was made with (where the daemon judges it)."""
+        if not self.judged(world):
+            return
+        for _ in range(3):  # judged again if the limits changed meanwhile (omega_max from a parameter)
+            lim = c.limits
+            why = await asyncio.to_thread(self.verdict, world, lim)
+            if c.limits == lim:
+                break
+        if c.world is world:  # else a newer fence was installed, and judged, meanwhile
+            set_verdict(c.refusals, why)
+
+    def installed(self, c: Controller, world: KnownWorld, lim: VehicleLimits | None, why: str | None) -> None:
+        """A fence's `world` installed into `c` with its verdict `why`, judged with `lim` (None: not judged)."""
+        if lim is not None and self.judged(world):
+            set_verdict(c.refusals, why)

@@ -17,8 +17,9 @@ fake clock: `Metronome` (the tick's grid and which wake-ups tick), `Slots` (the
 latest-value slots), `Outbox` (the control queue and every write), `Reporter` and
 `SystemdStatus` (latency windows, status lines, systemd's notify state),
 `Tuning` (the autopilot's parameters and stream rates), `Heartbeats` (what goes out with
-each heartbeat), `setpoint_bytes` (the setpoint's frame), `FenceWatch` (the fence), and
-`Narrator` and `Announcer` (what it says: the log, STATUSTEXT and NAMED_VALUE_* for the ground station).
+each heartbeat), `setpoint_bytes` (the setpoint's frame), `FenceWatch`, `FenceSwap` and `FenceJudge` (the
+fence: downloaded, installed, judged), and `Narrator` and `Announcer` (what it says: the log, STATUSTEXT and
+NAMED_VALUE_* for the ground station).
 """
 
 from __future__ import annotations
@@ -36,9 +37,8 @@ from avoidd.daemon.config import Config
 from avoidd.daemon.control import Command, Controller, Telemetry, TickReport
 from avoidd.daemon.errors import ServiceError
 from avoidd.daemon.fence import FenceWatch, index_cell_m, world_with
-from avoidd.daemon.fence_judge import fence_problem, judged_here, set_verdict
+from avoidd.daemon.fence_judge import FenceJudge
 from avoidd.daemon.fence_swap import FenceSwap
-from avoidd.daemon.guarantee_checks import obstacle_names
 from avoidd.daemon.heartbeat import Heartbeats
 from avoidd.daemon.link_guard import LinkGuard
 from avoidd.daemon.mavsdk_backend import MavsdkSetpoints
@@ -71,8 +71,6 @@ from avoidd.world import KnownWorld
 __all__ = ["Latency", "Service", "ServiceError", "Tap", "TELEMETRY_LOCK_SLACK", "missed_periods", "run_service"]
 
 log = logging.getLogger("avoidd.service")
-
-PARAM_TIMEOUT_S = 10.0
 
 
 class Service:
@@ -114,8 +112,12 @@ class Service:
         self.last_report: TickReport | None = None
         self.world = cfg.scenario.world() if cfg.scenario is not None else KnownWorld(())
         self.world = world_with(cfg, self.world, cfg.world.obstacles)  # + the configured world files
+        # A shadow-mapped world (chapter 6): the supervisor flies what `sensing` knows, updated off the tick.
+        self.sensing = sensing_for(cfg, self.world, self.slots, self.clock, say=self._say)
+        base = len(self.world.obstacles) if cfg.world.fence else None  # the fence's zones come after these
+        self.judge = FenceJudge(cfg, base, sensing=self.sensing is not None)  # theorem 3 in flight (fence_judge)
         # the fence's worlds, built and judged off the loop (fence_swap), installed between two ticks
-        self.fence_swap = FenceSwap(self._cell_m, self._limits_now, self._fence_verdict, self._install_world)
+        self.fence_swap = FenceSwap(self._cell_m, self._limits_now, self.judge.verdict, self._install_world)
         self.fence = (
             FenceWatch(
                 self.conn,
@@ -129,8 +131,6 @@ class Service:
             else None
         )
         self.recorder: Recorder | None = None
-        # A shadow-mapped world (chapter 6): the supervisor flies what `sensing` knows, updated off the tick.
-        self.sensing = sensing_for(cfg, self.world, self.slots, self.clock, say=self._say)
         # setpoint.backend mavsdk: the setpoints go through MAVSDK on a second link (avoidd.daemon.mavsdk_backend).
         mavsdk = cfg.setpoint.backend == "mavsdk"
         self.backend = MavsdkSetpoints(cfg.setpoint.mavsdk_address, on_sent=self._backend_sent) if mavsdk else None
@@ -278,19 +278,9 @@ class Service:
     def _install_world(self, world: KnownWorld, lim: VehicleLimits | None, why: str | None) -> None:
         """The fence's new world in place of the supervisor's (on the loop, between two ticks), with its verdict."""
         self.world = world
-        c = self.controller
-        if c is not None:
-            c.set_world(world)
-            if lim is not None and self._judged():
-                set_verdict(c.refusals, why)
-
-    def _judged(self) -> bool:
-        return judged_here(self.cfg, self.fence is not None, self.world, self.sensing is not None)
-
-    def _fence_verdict(self, world: KnownWorld, lim: VehicleLimits) -> str | None:
-        """Why `world` voids theorem 3 or holds the target (pure: it runs in fence_swap's worker thread)."""
-        base = len(self.fence.base) if self.fence is not None else len(world.obstacles)
-        return fence_problem(world, base, lambda: obstacle_names(self.cfg), lim, self.cfg.target)
+        if self.controller is not None:
+            self.controller.set_world(world)
+            self.judge.installed(self.controller, world, lim, why)
 
     async def _make_controller(self) -> Controller:
         """The controller, once the turn-rate limit is known (from the configuration or the autopilot)."""
@@ -298,37 +288,14 @@ class Service:
             await self.fence.wait_first()  # never fly without the autopilot's fence
         if self.backend is not None:  # never engage before the setpoint link is up
             await self.backend.connected.wait()
-        v = self.cfg.vehicle_config()
-        if v.max_turn_rate_rad_s is None:
-            # A deadline on the service's clock (simulated seconds under --speedup), not asyncio's.
-            deadline = self.clock.now_s() + PARAM_TIMEOUT_S
-            while self.tuning.turn_limit() is None:
-                if self.clock.now_s() > deadline:
-                    names = ", ".join(self.turn_params.wanted) or "(none for this vehicle)"
-                    raise ServiceError(
-                        f"vehicle.max_turn_rate_rad_s is from_autopilot but the autopilot never sent {names}"
-                    )
-                await self.clock.sleep(0.05)
-            found = self.tuning.turn_limit()
-            assert found is not None
-            log.info("turn-rate limit %.4f rad/s (%s)", *found)
-            limits = self.cfg.limits(found[0])
-        else:
-            limits = self.cfg.limits()
+        limits = await self.tuning.limits(self.clock)
         await self.fence_swap.settled()  # its world installed (and one refreshed while the limits were awaited)
         world = self.world
         if self.sensing is not None:  # the first knowledge (Obst_0): the first position's, or the first scan's
             world = await self.sensing.initial_world(self.telemetry, limits)
         self.controller = c = Controller(self.cfg, world, limits)  # a fence swap from now on installs into it
         self.tuning.apply(c)
-        if self._judged():
-            for _ in range(3):  # judged again if the limits changed meanwhile (omega_max from a parameter)
-                lim = c.limits
-                why = await asyncio.to_thread(self._fence_verdict, world, lim)
-                if c.limits == lim:
-                    break
-            if c.world is world:  # else a newer fence was installed, and judged, meanwhile
-                set_verdict(c.refusals, why)
+        await self.judge.first(c, world)
         self.reporter.budget(c.limits, self.cfg.failsafe.latency_budget_s)
         return c
 

@@ -25,8 +25,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from avoidd.daemon.conformance import AgeEstimator
 from avoidd.daemon.metronome import TELEMETRY_LOCK_SLACK
-from avoidd.vehicle import DelayLine, VehicleLimits, VehicleState, fold, predict
+from avoidd.daemon.protocol import Attitude, Position
+from avoidd.daemon.tick_values import Telemetry
+from avoidd.daemon.wind_control import WindControl
+from avoidd.vehicle import DelayLine, VehicleLimits, VehicleState, fold, predict, wrap_angle
 from avoidd.wind.margins import TrackMargins
 
 # The link's timing errors the margin covers: the state's and the command's unseen latencies together
@@ -53,6 +57,40 @@ def carried(
     missed a command that took effect since (0.1 rad/s over 10 ms: 1 mrad, 1 m at a 1 km turn radius)."""
     _, pending = fold(line.active_rad_s, line.pending, t0_s)
     return predict(sample, rate_rad_s, pending, t0_s, t1_s, speed_m_s)
+
+
+@dataclass(frozen=True)
+class Measured:
+    """The state at the time a tick's command goes out, and what it was measured from (`measured`)."""
+
+    state: VehicleState
+    age_s: float  # the telemetry's age at that time: since the latest receipt, or the position's sample
+    delivery_lag_s: float  # what the position waited beyond the fastest delivery (`Refusals`' coverage)
+    sample_times: tuple[float, float]  # (position, attitude) sample times on the service clock
+
+
+def measured(
+    tel: Telemetry, ages: AgeEstimator, now_s: float, speed_m_s: float, line: DelayLine, wind: WindControl | None
+) -> Measured | None:
+    """The state at `now_s` from the latest position and attitude (None while either is missing): the position at
+    its sample time, with the attitude's heading carried to it, then `carried` over its age with `line` (our commands
+    while they fly the vehicle, else an empty line: at its measured rate) at the measured speed (U when slower
+    than U / 5). In wind (`wind`), the ground track (x, y, course), converted once here."""
+    if tel.position is None or tel.attitude is None:
+        return None
+    pos: Position = tel.position.value  # type: ignore[assignment]
+    att: Attitude = tel.attitude.value  # type: ignore[assignment]
+    t_pos = ages.sample_time(tel.position.rx_s, pos.time_boot_ms)
+    t_att = ages.sample_time(tel.attitude.rx_s, att.time_boot_ms)
+    age = max(0.0, now_s - t_pos)
+    if wind is not None:  # wind: the ground track at now_s
+        state = wind.measured(pos, att, t_pos, t_att, now_s, speed_m_s)
+    else:
+        heading = wrap_angle(att.heading_rad + att.turn_rate_rad_s * (t_pos - t_att))
+        speed = pos.speed_m_s if pos.speed_m_s > 0.2 * speed_m_s else speed_m_s
+        state = carried(VehicleState(pos.x_m, pos.y_m, heading), att.turn_rate_rad_s, line, t_pos, t_pos + age, speed)
+    age = max(now_s - tel.position.rx_s, now_s - tel.attitude.rx_s, age)
+    return Measured(state, age, tel.position.rx_s - t_pos, (t_pos, t_att))
 
 
 def reissued(line: DelayLine, sent_s: float, delay_s: float) -> DelayLine:

@@ -15,19 +15,23 @@ import logging
 from collections.abc import Callable
 from dataclasses import replace
 
+from avoidd.clock import Clock
 from avoidd.daemon.announce import WARNING, Say
 from avoidd.daemon.config import Config
 from avoidd.daemon.control import Controller
+from avoidd.daemon.errors import ServiceError
 from avoidd.daemon.fixed_wing import FixedWing
 from avoidd.daemon.params import TurnParams
 from avoidd.daemon.protocol import Connection
 from avoidd.daemon.setpoints import fixed_wing
 from avoidd.daemon.streams import MESSAGE_NAMES, StreamRates
 from avoidd.daemon.wind_source import wind_streams
+from avoidd.vehicle import VehicleLimits
 
 log = logging.getLogger("avoidd.service")
 
 MAV_CMD_SET_MESSAGE_INTERVAL = 511
+PARAM_TIMEOUT_S = 10.0  # how long the turn-limit parameters may take to come, on the service's clock
 
 
 class Tuning:
@@ -45,6 +49,23 @@ class Tuning:
 
     def turn_limit(self) -> tuple[float, str] | None:
         return self.params.turn_limit(self.cfg.vehicle_config().speed_m_s)
+
+    async def limits(self, clock: Clock) -> VehicleLimits:
+        """The vehicle's limits once the turn-rate limit is known: the configuration's, or (from_autopilot) from
+        the autopilot's parameters, awaited PARAM_TIMEOUT_S on the service's clock (simulated seconds under
+        --speedup, not asyncio's); a ServiceError naming them if they never come."""
+        if self.cfg.vehicle_config().max_turn_rate_rad_s is not None:
+            return self.cfg.limits()
+        deadline = clock.now_s() + PARAM_TIMEOUT_S
+        while (found := self.turn_limit()) is None:
+            if clock.now_s() > deadline:
+                names = ", ".join(self.params.wanted) or "(none for this vehicle)"
+                raise ServiceError(
+                    f"vehicle.max_turn_rate_rad_s is from_autopilot but the autopilot never sent {names}"
+                )
+            await clock.sleep(0.05)
+        log.info("turn-rate limit %.4f rad/s (%s)", *found)
+        return self.cfg.limits(found[0])
 
     def on_param(self, name: str, value: float, controller: Controller | None, now_s: float) -> None:
         if not self.params.offer(name, value):
