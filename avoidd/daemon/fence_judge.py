@@ -25,9 +25,12 @@ from avoidd.guarantees import check_world
 from avoidd.vehicle import VehicleLimits
 from avoidd.world import KnownWorld
 
-__all__ = ["FenceJudge", "fence_problem", "judged_here", "set_verdict"]
+__all__ = ["FenceJudge", "Judge", "fence_problem", "judged_here", "set_verdict", "steady_verdict"]
 
 log = logging.getLogger("avoidd.service")
+
+Judge = Callable[[KnownWorld, VehicleLimits], "str | None"]  # why a world voids the guarantee with these limits
+VERDICT_CHECKS = 3  # a world is judged at most this many times while the limits change during its checks
 
 
 def fence_problem(
@@ -59,6 +62,35 @@ def judged_here(cfg: Any, fence: bool, world: KnownWorld, sensing: bool) -> bool
     autopilot, the configured world's (r_c is known only then); a sensed world is not (its knowledge is no file)."""
     from_autopilot = cfg.vehicle_config().max_turn_rate_rad_s is None
     return (fence or (from_autopilot and bool(world.obstacles))) and not sensing
+
+
+async def steady_verdict(
+    judge: Judge, world: KnownWorld, limits: Callable[[], VehicleLimits | None]
+) -> tuple[VehicleLimits | None, str | None]:
+    """The one verdict policy, for the controller's first world (`FenceJudge.first`) and for each fence built while
+    it flies (`FenceSwap`): `world` judged in a worker thread with the limits `limits()` gives as the check begins,
+    and judged again, up to VERDICT_CHECKS checks in all, while they changed during the check. Returns the last
+    verdict and the limits it was judged with; (None, None) without limits (no controller yet: it judges the world
+    it is made with), and then nothing is awaited.
+
+    Why again: a verdict is theorem 3's separation 2 (r_c + eps) at the limits it was judged with, and the limits
+    the controller flies may have grown meanwhile (omega_max lowered by a parameter read during the check, eps
+    widened by the conformance watch), which can void a separation that passed. A lowered turn limit comes once,
+    so the next check has the limits flown. Why at most VERDICT_CHECKS: the conformance watch may change eps at
+    every tick while the vehicle departs from the model, and a check that started over each time (about a second
+    beside 200,000 zones) would never end: the fence never installed, the controller never made. Not guaranteed:
+    limits that change during the last check, or after it, leave the verdict judged with those of its check.
+    """
+    lim, why = limits(), None
+    for check in range(1, VERDICT_CHECKS + 1):
+        if lim is None:
+            break
+        why = await asyncio.to_thread(judge, world, lim)
+        now = limits()
+        if now == lim or check == VERDICT_CHECKS:
+            break
+        lim = now
+    return lim, why
 
 
 def set_verdict(refusals: Refusals, why: str | None) -> None:
@@ -94,11 +126,7 @@ class FenceJudge:
         """The verdict on the world the controller `c` was made with (where the daemon judges it)."""
         if not self.judged(world):
             return
-        for _ in range(3):  # judged again if the limits changed meanwhile (omega_max from a parameter)
-            lim = c.limits
-            why = await asyncio.to_thread(self.verdict, world, lim)
-            if c.limits == lim:
-                break
+        _, why = await steady_verdict(self.verdict, world, lambda: c.limits)
         if c.world is world:  # else a newer fence was installed, and judged, meanwhile
             set_verdict(c.refusals, why)
 

@@ -20,6 +20,7 @@ import asyncio
 import logging
 from collections.abc import Callable
 
+from avoidd.daemon.fence_judge import Judge, steady_verdict
 from avoidd.geometry.obstacles import Obstacle
 from avoidd.vehicle import VehicleLimits
 from avoidd.world import KnownWorld
@@ -28,14 +29,13 @@ __all__ = ["FenceSwap"]
 
 log = logging.getLogger("avoidd.service")
 
-Judge = Callable[[KnownWorld, VehicleLimits], "str | None"]
-
 
 class FenceSwap:
     """The newest fence's world, built and judged in a worker thread, handed to `install` on the loop.
 
     `limits()` is the controller's limits when there is one (None before: nothing to judge yet), `judge(world,
-    limits)` why that world voids the guarantee (or None), `install(world, limits, why)` puts it in place.
+    limits)` why that world voids the guarantee (or None), judged by `steady_verdict`'s policy, and
+    `install(world, limits, why)` puts it in place.
     """
 
     def __init__(
@@ -74,12 +74,9 @@ class FenceSwap:
             if obstacles is None:
                 continue
             world = await asyncio.to_thread(KnownWorld, obstacles, cell_m=self.cell_m())
-            # Judged with the controller's limits as the build ends (None: no controller yet, which then judges
-            # the world it is made with; nothing awaits between reading them and installing without a verdict).
-            # Limits changed by the conformance watch during the check do not make it start over: they may
-            # change at every tick while the vehicle departs, and the fence must not wait for them.
-            lim = self.limits()
-            why = None if lim is None else await asyncio.to_thread(self.judge, world, lim)
+            # Judged with the controller's limits as the build ends, again if they change during the check, at most
+            # VERDICT_CHECKS times (fence_judge.steady_verdict, the controller's start judges by it too).
+            lim, why = await steady_verdict(self.judge, world, self.limits)
             self.install(world, lim, why)
             self.installs += 1
             if self._next is None:
