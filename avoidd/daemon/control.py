@@ -43,7 +43,7 @@ from avoidd.daemon.jumps import JumpBounds, JumpWatch
 from avoidd.daemon.protocol import Attitude, Heartbeat, Position, guided_custom_mode, is_guided, mode_name
 from avoidd.daemon.refusals import Refusals
 from avoidd.daemon.tick_values import Command, Sample, Telemetry, TickReport
-from avoidd.daemon.timing import SendLead, measured, prediction_margin_m
+from avoidd.daemon.timing import SendLead, measured, prediction_margin_m, reissued
 from avoidd.daemon.wind_control import WindControl
 from avoidd.supervisor import Decision, Mode, Supervisor
 from avoidd.vehicle import DelayLine, VehicleLimits, VehicleState
@@ -301,7 +301,8 @@ class Controller:
 
     def sent(self, tick_s: float, sent_s: float) -> None:
         """The setpoint of the tick at `tick_s` went out at `sent_s`: it acts from sent_s + T_d (docs/timing.md)."""
-        self.memory = self.memory._replace(line=self.send_lead.sent(self.memory.line, tick_s, sent_s, self.limits))
+        self.send_lead = self.send_lead.observed(sent_s - tick_s)  # the tick's latency learnt
+        self.memory = self.memory._replace(line=reissued(self.memory.line, sent_s, self.limits.delay_s))
 
     def _report(self, d: Decision | None, state: VehicleState | None, age: float, event: str | None,
                 cmd_rate: float | None, blockers: tuple[str, ...], mode: int | None) -> TickReport:  # fmt: skip

@@ -30,7 +30,7 @@ from avoidd.daemon.metronome import TELEMETRY_LOCK_SLACK
 from avoidd.daemon.protocol import Attitude, Position
 from avoidd.daemon.tick_values import Telemetry
 from avoidd.daemon.wind_control import WindControl
-from avoidd.vehicle import DelayLine, VehicleLimits, VehicleState, fold, predict, wrap_angle
+from avoidd.vehicle import DelayLine, VehicleState, fold, predict, wrap_angle
 from avoidd.wind.margins import TrackMargins
 
 # The link's timing errors the margin covers: the state's and the command's unseen latencies together
@@ -108,26 +108,24 @@ SEND_LEAD_ALPHA = 0.1  # the lead follows the tick's latency over about ten tick
 SEND_LEAD_MAX_S = 0.05  # a latency above this (the loop blocked) does not move the lead
 
 
-@dataclass
+@dataclass(frozen=True)
 class SendLead:
     """The tick's latency from its start to its setpoint going out, L (seconds on the service clock).
 
     The supervisor issues a command at t + L and predicts the effect state at t + L + T_d (docs/timing.md):
     issued at the tick's start t, it took effect L later than predicted, up to 4 ms under a 4x clock,
-    r_c omega L = U L off the maneuver's centre. `lead_s` is an exponential mean of the measured L.
+    r_c omega L = U L off the maneuver's centre. `lead_s` is an exponential mean of the measured L, `seen`
+    how many were learnt. Immutable: `observed` returns the next estimate.
     """
 
     lead_s: float = 0.0
     seen: int = 0
 
-    def sent(self, line: DelayLine, tick_s: float, sent_s: float, limits: VehicleLimits) -> DelayLine:
-        """The tick at `tick_s` sent its setpoint at `sent_s`: the latency learnt, `line` reissued at `sent_s`."""
-        self.observe(sent_s - tick_s)
-        return reissued(line, sent_s, limits.delay_s)
-
-    def observe(self, latency_s: float) -> None:
+    def observed(self, latency_s: float) -> SendLead:
+        """L_n = L_{n-1} + alpha (L - L_{n-1}), alpha = max(SEND_LEAD_ALPHA, 1 / n): the lead with one latency more;
+        this one if L lies outside [0, SEND_LEAD_MAX_S] (the loop blocked, or a clock that went back)."""
         if not (0.0 <= latency_s <= SEND_LEAD_MAX_S):
-            return
-        self.seen += 1
-        alpha = max(SEND_LEAD_ALPHA, 1.0 / self.seen)
-        self.lead_s += alpha * (latency_s - self.lead_s)
+            return self
+        seen = self.seen + 1
+        alpha = max(SEND_LEAD_ALPHA, 1.0 / seen)
+        return SendLead(self.lead_s + alpha * (latency_s - self.lead_s), seen)

@@ -8,7 +8,8 @@ import pytest
 
 from avoidd.daemon.config import parse_config
 from avoidd.daemon.timing import SendLead, carried, prediction_margin_m, reissued, timing_allowance_s
-from avoidd.vehicle import DelayLine, VehicleLimits, VehicleState, arc
+from avoidd.vehicle import DelayLine, VehicleState, arc
+from avoidd.world import KnownWorld
 from tests.loopback import base_config
 
 START = VehicleState(0.0, 0.0, 0.5)
@@ -39,15 +40,27 @@ def test_a_command_acts_from_when_it_went_out() -> None:
 
 
 def test_the_send_lead_follows_the_ticks_latency_and_ignores_a_blocked_loop() -> None:
-    lead = SendLead()
-    lim = VehicleLimits(300.0, 0.3, 0.02, 0.02, 27.0)
-    line = lead.sent(DelayLine(0.0, ((1.02, 0.1),)), 1.0, 1.002, lim)
-    assert lead.lead_s == pytest.approx(0.002) and line.pending == ((1.022, 0.1),)
+    start = SendLead()
+    lead = start.observed(0.002)
+    assert lead.lead_s == pytest.approx(0.002) and lead.seen == 1 and start == SendLead()  # a new value, not a change
     for _ in range(50):
-        lead.observe(0.001)
-    assert lead.lead_s == pytest.approx(0.001, abs=1e-5)
-    lead.observe(0.5)  # the loop was blocked: not a latency to lead by
-    assert lead.lead_s == pytest.approx(0.001, abs=1e-5)
+        lead = lead.observed(0.001)
+    assert lead.lead_s == pytest.approx(0.001, abs=1e-5) and lead.seen == 51
+    assert lead.observed(0.5) is lead and lead.observed(-0.001) is lead  # the loop was blocked: not a lead
+
+
+def test_a_sent_setpoint_teaches_the_lead_and_acts_from_when_it_went_out() -> None:
+    """Controller.sent: the tick at 1.000 s sent its setpoint at 1.002 s: L = 2 ms learnt, the command acts at 1.022."""
+    from avoidd.daemon.control import Controller
+
+    doc = {"connection": "udpout:127.0.0.1:14550", "vehicle": {"speed_m_s": 10, "max_turn_rate_rad_s": 0.5},
+           "target": [500, 0]}  # fmt: skip
+    cfg = parse_config(doc, "<test>", Path("."))
+    c = Controller(cfg, KnownWorld(()), cfg.limits())
+    c.memory = c.memory._replace(line=DelayLine(0.0, ((1.0 + c.limits.delay_s, 0.1),)))
+    c.sent(1.0, 1.002)
+    assert c.send_lead == SendLead(pytest.approx(0.002), 1)  # type: ignore[arg-type]
+    assert c.memory.line.pending == ((pytest.approx(1.002 + c.limits.delay_s), 0.1),)
 
 
 def _scenario(tmp_path: Path, tolerance: str) -> Path:
