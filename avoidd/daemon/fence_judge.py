@@ -17,6 +17,7 @@ import logging
 from collections.abc import Callable, Sequence
 from typing import Any
 
+from avoidd.daemon.config import Config
 from avoidd.daemon.control import Controller
 from avoidd.daemon.guarantee_checks import obstacle_names
 from avoidd.daemon.refusals import Refusals
@@ -111,7 +112,7 @@ class FenceJudge:
     every obstacle is the configured world's).
     """
 
-    def __init__(self, cfg: Any, base_count: int | None, sensing: bool) -> None:
+    def __init__(self, cfg: Config, base_count: int | None, sensing: bool) -> None:
         self.cfg, self.base_count, self.fence, self.sensing = cfg, base_count, base_count is not None, sensing
 
     def judged(self, world: KnownWorld) -> bool:
