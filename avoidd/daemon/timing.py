@@ -25,8 +25,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from avoidd.daemon.conformance import AgeEstimator
 from avoidd.daemon.metronome import TELEMETRY_LOCK_SLACK
-from avoidd.vehicle import DelayLine, VehicleLimits, VehicleState, fold, predict
+from avoidd.daemon.protocol import Attitude, Position
+from avoidd.daemon.tick_values import Telemetry
+from avoidd.daemon.wind_control import WindControl
+from avoidd.vehicle import DelayLine, VehicleState, fold, predict, wrap_angle
 from avoidd.wind.margins import TrackMargins
 
 # The link's timing errors the margin covers: the state's and the command's unseen latencies together
@@ -55,6 +59,40 @@ def carried(
     return predict(sample, rate_rad_s, pending, t0_s, t1_s, speed_m_s)
 
 
+@dataclass(frozen=True)
+class Measured:
+    """The state at the time a tick's command goes out, and what it was measured from (`measured`)."""
+
+    state: VehicleState
+    age_s: float  # the telemetry's age at that time: since the latest receipt, or the position's sample
+    delivery_lag_s: float  # what the position waited beyond the fastest delivery (`Refusals`' coverage)
+    sample_times: tuple[float, float]  # (position, attitude) sample times on the service clock
+
+
+def measured(
+    tel: Telemetry, ages: AgeEstimator, now_s: float, speed_m_s: float, line: DelayLine, wind: WindControl | None
+) -> Measured | None:
+    """The state at `now_s` from the latest position and attitude (None while either is missing): the position at
+    its sample time, with the attitude's heading carried to it, then `carried` over its age with `line` (our commands
+    while they fly the vehicle, else an empty line: at its measured rate) at the measured speed (U when slower
+    than U / 5). In wind (`wind`), the ground track (x, y, course), converted once here."""
+    if tel.position is None or tel.attitude is None:
+        return None
+    pos: Position = tel.position.value  # type: ignore[assignment]
+    att: Attitude = tel.attitude.value  # type: ignore[assignment]
+    t_pos = ages.sample_time(tel.position.rx_s, pos.time_boot_ms)
+    t_att = ages.sample_time(tel.attitude.rx_s, att.time_boot_ms)
+    age = max(0.0, now_s - t_pos)
+    if wind is not None:  # wind: the ground track at now_s
+        state = wind.measured(pos, att, t_pos, t_att, now_s, speed_m_s)
+    else:
+        heading = wrap_angle(att.heading_rad + att.turn_rate_rad_s * (t_pos - t_att))
+        speed = pos.speed_m_s if pos.speed_m_s > 0.2 * speed_m_s else speed_m_s
+        state = carried(VehicleState(pos.x_m, pos.y_m, heading), att.turn_rate_rad_s, line, t_pos, t_pos + age, speed)
+    age = max(now_s - tel.position.rx_s, now_s - tel.attitude.rx_s, age)
+    return Measured(state, age, tel.position.rx_s - t_pos, (t_pos, t_att))
+
+
 def reissued(line: DelayLine, sent_s: float, delay_s: float) -> DelayLine:
     """`line` with its last command taking effect at sent_s + T_d: when it went out, not when it was decided."""
     if not line.pending:
@@ -70,26 +108,24 @@ SEND_LEAD_ALPHA = 0.1  # the lead follows the tick's latency over about ten tick
 SEND_LEAD_MAX_S = 0.05  # a latency above this (the loop blocked) does not move the lead
 
 
-@dataclass
+@dataclass(frozen=True)
 class SendLead:
     """The tick's latency from its start to its setpoint going out, L (seconds on the service clock).
 
     The supervisor issues a command at t + L and predicts the effect state at t + L + T_d (docs/timing.md):
     issued at the tick's start t, it took effect L later than predicted, up to 4 ms under a 4x clock,
-    r_c omega L = U L off the maneuver's centre. `lead_s` is an exponential mean of the measured L.
+    r_c omega L = U L off the maneuver's centre. `lead_s` is an exponential mean of the measured L, `seen`
+    how many were learnt. Immutable: `observed` returns the next estimate.
     """
 
     lead_s: float = 0.0
     seen: int = 0
 
-    def sent(self, line: DelayLine, tick_s: float, sent_s: float, limits: VehicleLimits) -> DelayLine:
-        """The tick at `tick_s` sent its setpoint at `sent_s`: the latency learnt, `line` reissued at `sent_s`."""
-        self.observe(sent_s - tick_s)
-        return reissued(line, sent_s, limits.delay_s)
-
-    def observe(self, latency_s: float) -> None:
+    def observed(self, latency_s: float) -> SendLead:
+        """L_n = L_{n-1} + alpha (L - L_{n-1}), alpha = max(SEND_LEAD_ALPHA, 1 / n): the lead with one latency more;
+        this one if L lies outside [0, SEND_LEAD_MAX_S] (the loop blocked, or a clock that went back)."""
         if not (0.0 <= latency_s <= SEND_LEAD_MAX_S):
-            return
-        self.seen += 1
-        alpha = max(SEND_LEAD_ALPHA, 1.0 / self.seen)
-        self.lead_s += alpha * (latency_s - self.lead_s)
+            return self
+        seen = self.seen + 1
+        alpha = max(SEND_LEAD_ALPHA, 1.0 / seen)
+        return SendLead(self.lead_s + alpha * (latency_s - self.lead_s), seen)
