@@ -38,8 +38,10 @@ from typing import Any
 from avoidd.daemon.announce import CRITICAL, INFO, WARNING, Say
 from avoidd.daemon.control import Controller
 from avoidd.daemon.tick_values import TickReport
+from avoidd.planner.goalmargin import floor_proof
 from avoidd.planner.params import TURN_HEADROOM, PlannerParams, turn_radius_factor_for
 from avoidd.planner.pilot import PlanRequest, RoutePilot
+from avoidd.planner.planner import Planner
 from avoidd.planner.replan import Outcome, PlanEvent
 from avoidd.planner.route import Route
 from avoidd.planner.search import NoRoute
@@ -189,10 +191,17 @@ class DaemonRoute:
         The proofs (`avoidd.planner.reach`) are made with the limits the plan had. While the conformance watch
         has epsilon widened (the vehicle departing from the model) they prove the target out of the supervisor's
         reach only for now: the vehicle points (flies point-and-go, the supervisor keeping it safe) rather than
-        loiters, and plans again as epsilon returns.
+        loiters, and plans again as epsilon returns. But a target whose arrival disc is below the margin floor with
+        the configured epsilon (`floor_proof`, docs/planner.md, P3 "Below the floor") stays below it whatever the
+        watch says, since a wider epsilon only narrows it: that proof is the truth, and the vehicle loiters.
         """
         eps, eps0 = req.planner.limits.tolerance_m, self.configured_eps_m
         if isinstance(result, NoRoute) and result.proven and eps > eps0 * (1.0 + 1e-9):
+            p = req.planner
+            still = floor_proof(Planner(p.world, replace(p.limits, tolerance_m=eps0), p.params), req.target,
+                                req.arrival_radius_m)  # fmt: skip
+            if still is not None:  # below the floor with the configured epsilon too: the truth, not for now
+                return NoRoute(still, proven=True)
             why = f"{result.reason} (with epsilon widened to {eps:.1f} m; configured {eps0:.1f} m)"
             return NoRoute(why, proven=False)
         return result

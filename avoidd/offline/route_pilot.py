@@ -1,7 +1,8 @@
 """The headless closed loop's route mission: the shared `avoidd.planner.pilot.RoutePilot`, from a scenario.
 
 A known world whose target no feasible route reaches is bad input (a one-line ScenarioError naming
-the target), but only when that is true (`NoRoute.proven`, docs/planner.md, P7). When the search
+the target), but only when that is true (`NoRoute.proven`, docs/planner.md, P7; its arrival disc below the
+margin floor a route keeps is one such target, P3 "Below the floor"). When the search
 merely found none, the flight goes on with point-and-go, the supervisor keeping it safe, and says so
 (a warning here, `summary.json`'s `last_plan` and `point_and_go_fallback`).
 """

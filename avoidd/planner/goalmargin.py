@@ -14,6 +14,14 @@ clr(g*) < eps + NEED m, the margin it allows is m' = (clr(g*) - eps) / NEED. It 
 it is at least the floor (`PlannerParams.margin_floor_m`, eps / 10 unless chosen): the follower's
 tracking budget is e + r_c delta < m' (P1, P7), and below the floor a route would promise a
 following the vehicle cannot keep; the supervisor stays the safety filter either way.
+
+Below the floor no route is promised at all (P3 "Below the floor", P7): every state of a route certified
+with margin m' is at clr >= eps + m' (its witness, r_c away, clears R + m'), its goal in the arrival disc
+too, and clr is 1-Lipschitz, so no point of the disc is farther than clr(T) + a from the obstacles. Where
+
+    clr(T) + a < eps + min(m, m_floor),
+
+no route with a margin of at least the floor ends in the disc, in any graph of routes (`floor_proof`).
 """
 
 from __future__ import annotations
@@ -68,6 +76,31 @@ def no_goal_holds(planner: Planner, goals: list[tuple[float, float]]) -> bool:
     return all(planner.point_clearance(x, y, need + 1.0)[0] < need for x, y in goals)
 
 
+def margin_floor_m(k: PlannerConstants) -> float:
+    """m_floor: the least margin a route is planned with (`PlannerParams.margin_floor_m`; None: eps / 10), at most m."""
+    floor = 0.1 * k.eps if k.params.margin_floor_m is None else k.params.margin_floor_m
+    return min(floor, k.margin_m)
+
+
+def floor_proof(planner: Planner, target: tuple[float, float], arrival_radius_m: float) -> str | None:
+    """Why no route with at least the margin floor ends in the arrival disc: clr(T) + a < eps + m_floor; else None.
+
+    Sound for every route, whatever the planner's graph (module docstring): a proof that no feasible route reaches
+    the target (`NoRoute.proven`), though a flight that promises nothing (point-and-go) may still graze the disc.
+    """
+    k = planner.constants
+    floor = margin_floor_m(k)
+    need = k.eps + floor
+    clr, which = planner.point_clearance(target[0], target[1], need + 1.0)
+    room = clr + arrival_radius_m - k.eps
+    if which < 0 or room >= floor:
+        return None
+    return (
+        f"the arrival disc (a = {arrival_radius_m:.1f} m round a target {clr:.2f} m from obstacles[{which}]) has "
+        f"at most {room:.2f} m beyond eps = {k.eps:.2f} m, below the margin floor {floor:.2f} m a route keeps"
+    )
+
+
 def goal_margin(
     planner: Planner, target: tuple[float, float], arrival_radius_m: float, share: float
 ) -> tuple[float | None, str]:
@@ -80,7 +113,7 @@ def goal_margin(
     if clr >= k.eps + NEED * k.margin_m:
         return None, ""  # the goal is not what stops the search
     m2 = (clr - k.eps) / NEED
-    floor = 0.1 * k.eps if k.params.margin_floor_m is None else k.params.margin_floor_m
+    floor = margin_floor_m(k)
     if m2 >= floor:
         return m2, ""
     return None, (

@@ -25,7 +25,7 @@ from shapely.geometry.base import BaseGeometry
 from avoidd.planner.candidates import ARRIVAL_KEEP, ARRIVAL_KEEP_RING, CircleSpec, InnerRing, arrival_circles
 from avoidd.planner.certmemo import CertMemo
 from avoidd.planner.clearance import Clearance, box_gap
-from avoidd.planner.goalmargin import freest_goal, goal_margin, no_goal_holds
+from avoidd.planner.goalmargin import floor_proof, freest_goal, goal_margin, no_goal_holds
 from avoidd.planner.params import PlannerConstants, PlannerParams
 from avoidd.planner.reach import cut_off_proof, free_space, target_proof
 from avoidd.planner.route import Line, Piece, Route
@@ -120,12 +120,15 @@ class Planner:
     def plan(self, start: VehicleState, target: tuple[float, float], arrival_radius_m: float = 0.0) -> Route | NoRoute:
         """The shortest certified route from `start` (the state its first command acts from) to the target (P5).
 
-        A `NoRoute` says whether no feasible route exists at all (`proven`, P7) or the search found none.
+        A `NoRoute` says whether no feasible route exists at all (`proven`, P7: none that keeps at least the margin
+        floor, `goalmargin.floor_proof`, or no flight at all, `reach.target_proof`) or the search found none.
         Where the margin m leaves no goal a witness can end on, but a smaller one does, the route is planned
         again with the margin the goal allows (`goal_margin`, P3 "A goal nearer than the margin"); the
         route says its margin (`Route.margin_m`).
         """
-        why = target_proof(self.world, self.limits, target, arrival_radius_m)
+        why = target_proof(self.world, self.limits, target, arrival_radius_m) or floor_proof(
+            self, target, arrival_radius_m
+        )
         if why is not None:
             return NoRoute(why, proven=True)
         narrow, why_not, hopeless = self._narrowed(target, arrival_radius_m)

@@ -6,8 +6,9 @@ Three phases and one table, in the style of `avoidd.supervisor.modes`:
 * ``pointing``: the search found no route, but one may exist that it cannot see (P5's
   incompleteness): point-and-go is flown (`PointAndGo`, the thesis' controller) and the supervisor
   keeps it safe, as it always has;
-* ``loitering``: no feasible route exists (`NoRoute.proven`: the target inside an obstacle, or
-  its arrival disc nearer one than the vehicle is ever let come): the full turn on the side whose
+* ``loitering``: no feasible route exists (`NoRoute.proven`: the target inside an obstacle, its
+  arrival disc nearer one than the vehicle is ever let come, or nearer than eps + the margin floor
+  a route keeps, docs/planner.md P3 "Below the floor"): the full turn on the side whose
   maneuver centre has more clearance is flown (`Loiter`), which keeps the vehicle on one circle
   the supervisor keeps viable. Only a world that is the real one proves anything
   (`exact_world`); in a mapped world the planner's optimistic world proves nothing, and the

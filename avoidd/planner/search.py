@@ -49,9 +49,10 @@ from avoidd.vehicle import VehicleState
 class NoRoute:
     """Why no route was found; `reason` is one line for an operator.
 
-    `proven`: no feasible route exists at all (the target inside an obstacle, or its whole arrival disc
-    nearer an obstacle than the supervisor ever lets the vehicle come; docs/planner.md, P7). Otherwise
-    the search merely found none: a route it cannot see may still exist (P5, incompleteness).
+    `proven`: no feasible route exists at all (the target inside an obstacle, its whole arrival disc
+    nearer an obstacle than the supervisor ever lets the vehicle come, or than eps + the margin floor a
+    route keeps; docs/planner.md, P3 "Below the floor", P7). Otherwise the search merely found none: a
+    route it cannot see may still exist (P5, incompleteness).
     """
 
     reason: str

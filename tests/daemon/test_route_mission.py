@@ -25,6 +25,7 @@ from avoidd.daemon.engage import Phase
 from avoidd.daemon.route_mission import DaemonRoute, route_for
 from avoidd.daemon.tick_values import TickReport
 from avoidd.errors import InputError
+from avoidd.geometry.obstacles import Circle
 from avoidd.offline.trapgen import family
 from avoidd.planner import PlannerParams
 from avoidd.planner.follower import Loiter, RouteMission
@@ -199,6 +200,35 @@ def test_a_proof_made_with_epsilon_widened_points_instead_of_loitering(tmp_path:
     assert route.phase == "pointing" and isinstance(c.supervisor.mission, PointAndGo)
     assert [(s.severity, s.text) for s in says] == [(WARNING, "no route found: point_and_go")]
     assert "with epsilon widened to" in route.pilot.log[-1].message
+
+
+def test_a_target_below_the_margin_floor_loiters_even_while_epsilon_is_widened(
+    tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    """docs/planner.md, P3 "Below the floor": the arrival disc (a = 2 m) has 0.3 m beyond the configured eps, below
+    the floor eps / 10 = 0.54 m. A wider epsilon only narrows that room, so the proof holds with the configured
+    epsilon too and is the truth: the daemon loiters (a proof that holds only with the wider epsilon points, above).
+    The obstacle comes from the autopilot's fence, which the check before flight cannot see."""
+    caplog.set_level(logging.INFO, logger="avoidd.route")
+    doc = yaml.safe_load(U_TRAP.read_text())
+    doc.update(obstacles=[], arrival_radius_m=2.0)
+    bare = tmp_path / "bare.yaml"
+    bare.write_text(yaml.safe_dump(doc))
+    cfg = config(bare, world={"scenario": str(bare), "fence": True})
+    eps = cfg.limits().tolerance_m
+    tx, ty = cfg.target
+    fence = KnownWorld((Circle((tx, ty + 100.0 + eps + 0.3 - 2.0), 100.0),))  # the target eps - 1.7 m from it
+    for widen in (1.0, 3.0):
+        c = Controller(cfg, fence, cfg.limits())
+        route = route_for(c)
+        assert route is not None
+        c._rebuild(replace(c.limits, tolerance_m=widen * eps))  # as _apply_conformance widens it
+        says = fly_ticks(c, route, 3)
+        assert route.phase == "loitering" and isinstance(c.supervisor.mission, Loiter)
+        assert [(s.severity, s.text) for s in says] == [(CRITICAL, "target unreachable: loitering")]
+        last = route.pilot.log[-1].message
+        assert f"0.30 m beyond eps = {eps:.2f} m, below the margin floor 0.54 m" in last and "widened" not in last
+    assert "no feasible route reaches the target (the arrival disc (a = 2.0 m" in caplog.text
 
 
 def test_a_passage_closed_by_a_widened_epsilon_is_planned_round_and_said(

@@ -14,10 +14,13 @@ import math
 import pytest
 
 from avoidd.files.scenario import Scenario, parse_scenario
+from avoidd.geometry.obstacles import Circle
 from avoidd.offline.simulate import simulate
 from avoidd.planner import NoRoute, Planner, PlannerParams, Route
-from avoidd.planner.goalmargin import NEED, freest_goal
-from avoidd.vehicle import arc
+from avoidd.planner.goalmargin import NEED, floor_proof, freest_goal
+from avoidd.planner.reach import target_proof
+from avoidd.vehicle import VehicleLimits, arc
+from avoidd.world import KnownWorld
 from tests.daemon.test_route_families import scaled
 from tests.planner.checks import assert_flyable, least_witness_m
 from tests.swept import assert_no_collision
@@ -75,15 +78,48 @@ def test_the_narrowed_route_is_flown_from_the_start_and_arrives(vtype: str, seed
     assert clearance >= sc.limits.tolerance_m + 0.5 * route.margin_m
 
 
-def test_a_goal_that_leaves_less_than_the_floor_is_not_planned_to_and_says_why() -> None:
-    """The plane's seed 1: the disc's points at 0.9 a are nearer the obstacle than eps; no route, a reason."""
+def test_a_disc_below_the_floor_is_proven_to_have_no_route_and_says_why() -> None:
+    """The plane's seed 1 (P3 "Below the floor"): the target 8.95 m from its disc, a = 8.8 m, so no point of the
+    arrival disc is more than 0.59 m beyond eps = 17.16 m: no route with the floor 1.72 m exists, in any graph."""
     sc = _world("plane", 1)
     _, found = _plan(sc)
-    assert isinstance(found, NoRoute) and not found.proven
-    assert "below the floor 1.72 m" in found.reason, found.reason
-    # a floor below what the goal allows would not help here: 0.9 a leaves nothing beyond eps
+    assert isinstance(found, NoRoute) and found.proven
+    assert found.reason == (
+        "the arrival disc (a = 8.8 m round a target 8.95 m from obstacles[0]) has at most 0.59 m beyond "
+        "eps = 17.16 m, below the margin floor 1.72 m a route keeps"
+    )
+    # with a floor of 0.01 m it is no proof; the planner's goals at 0.9 a have nothing beyond eps, so the search
+    # finds none and says so (a route ending nearer the rim is not among those it searches: P5, incompleteness)
     _, again = _plan(sc, PlannerParams(margin_floor_m=0.01))
-    assert isinstance(again, NoRoute) and "below the floor 0.01 m" in again.reason
+    assert isinstance(again, NoRoute) and not again.proven and "below the floor 0.01 m" in again.reason
+
+
+PLANE = VehicleLimits(22.0, 0.25, 0.5, 0.04, 17.16)  # the fitted plane's (eps auto at 25 Hz): m = 8.58, floor 1.716 m
+
+
+@pytest.mark.parametrize(
+    ("clear_m", "a_m", "floor_m", "proof"),
+    [
+        (8.95, 8.8, None, True),  # the rim 0.59 m beyond eps: below eps / 10 = 1.716 m
+        (9.0, 9.8, None, True),  # 1.64 m: just below
+        (10.0, 9.0, None, False),  # 1.84 m: above (no proof; whether a route is found is the search's)
+        (17.0, 0.0, None, True),  # no arrival disc: the target itself 0.16 m beyond eps
+        (8.95, 8.8, 0.5, False),  # a floor chosen below the room
+        (15.0, 8.8, 50.0, True),  # a floor chosen above m is m = 8.58 m: 6.64 m of room is below it
+        (20.0, 8.8, 50.0, False),  # ... 11.64 m is not
+    ],
+)
+def test_the_floor_proof_is_the_rim_bound(clear_m: float, a_m: float, floor_m: float | None, proof: bool) -> None:
+    """clr(T) + a < eps + min(m, m_floor): no route with the floor ends in the disc (goalmargin.floor_proof)."""
+    world = KnownWorld((Circle((1000.0, 0.0), 90.0),))
+    target = (1000.0 - 90.0 - clear_m, 0.0)
+    planner = Planner(world, PLANE, PlannerParams(margin_floor_m=floor_m))
+    k = planner.constants
+    floor = min(k.margin_m, 0.1 * k.eps if floor_m is None else floor_m)
+    assert (clear_m + a_m < k.eps + floor) is proof  # the table's own arithmetic
+    why = floor_proof(planner, target, a_m)
+    assert (why is not None) is proof, why
+    assert target_proof(world, PLANE, target, a_m) is None  # the supervisor alone would let the vehicle near
 
 
 def test_a_goal_that_holds_m_keeps_m() -> None:
