@@ -8,9 +8,10 @@ refuse once scaled (theorem 3's separation with the new epsilon) is replaced by 
 does. Each world: headless arrives, and the MAVLink flight arrives within 1.25 x the headless time + 10 s,
 no collision by the swept check of the emulator's trajectory, every setpoint within omega_max.
 ``AVOIDD_ALL_FAMILIES=1`` flies four seeds of each family and vehicle (the default: four worlds, one
-close_target world that used to fail and one below the floor, lean). The passages are drawn for the flown vehicle instead (`drawn`: their
-gap is in its own r_c and epsilon), one per vehicle by default, flown at speedup 2 (at 8, slow plans counted eight
-times closed the passage in 3 of 24 flights, at 4 in 1 of 16: docs/planner.md, P10).
+close_target world that used to fail and one below the floor, lean). The passages are drawn for the flown
+vehicle instead (`drawn`: their gap is in its own r_c and epsilon), one per vehicle by default, flown at
+speedup 2 (at 8, slow plans counted eight times closed the passage in 3 of 24 flights, at 4 in 1 of 16:
+docs/planner.md, P10).
 
 "A world with a feasible route" (#11) is one whose arrival disc has at least the margin floor beyond eps
 (`feasible`: `goalmargin.floor_proof` finds nothing; docs/planner.md, P3 "Below the floor"). Every such world
