@@ -8,7 +8,11 @@ vehicles of `worldgen.VEHICLES` or any other `VehicleLimits` (every length in r_
   point-and-go and the supervisor fly figure-eights for ever);
 * ``maze``: bars across the track, each passable only round one end, the ends alternating;
 * ``close_target``: the target beside an obstacle, from twice r_c down to a fraction of eps + m
-  (then only the arrival disc can be reached with the margin);
+  (then only the arrival disc can be reached with the margin). Its arrival disc (0.1 r_c) keeps at
+  least 0.1 r_c - 0.7 eps beyond eps, not below the margin floor eps / 10 where eps <= 0.125 r_c
+  (the vehicles of `worldgen`), so every such draw has a feasible route (docs/planner.md, P3 "Below
+  the floor"); with a larger eps, or scaled to another vehicle's, it may not, and
+  tests/daemon/test_route_families.py says which (`feasible`);
 * ``passage``: two long blocks with a gap just wider than 2 (r_c + eps) on the track;
 * ``mapped_u``: a U trap in a partially known world whose sensing range is short, so the trap is
   seen only from inside or near its mouth.
