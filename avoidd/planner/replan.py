@@ -28,8 +28,8 @@ Each tick `RouteController.step` looks for a reason to plan (`decide`, below, in
   another point may find what the last did not; a search that finds nothing costs the most).
 
 A plan for ``world`` repairs the route the change failed where it can (`Planner.replan`, P5
-"Repair": a route that re-joins it beyond the change, within 1 + slack of the shortest); the
-shortest follows as a ``refresh``.
+"Repair": a route that re-joins it beyond the change, within 1 + slack of the shortest), in a world
+of real obstacles (`exact_world`); the shortest follows as a ``refresh``.
 
 A plan is made from the next tick's effect state, and its outcome moves the automaton along one
 row of `TRANSITIONS`: ``planned`` to following, ``kept`` (no route found, the old one still
@@ -229,8 +229,15 @@ class RouteController:
 
     def to_repair(self, cs: ControllerState, reason: Reason) -> tuple[Route | None, int]:
         """The route a plan for `reason` repairs, and the piece it is flown from: the route the world change
-        failed, for ``world``; else (None, 0), a plan from scratch."""
-        if reason is Reason.WORLD and cs.stale and cs.route is not None and isinstance(cs.mission, RouteMission):
+        failed, for ``world`` in a world of real obstacles; else (None, 0), a plan from scratch. Not in a mapped
+        world's optimistic one (P5 "Repair", 4): the old route's tail there crosses space only assumed free."""
+        if (
+            self.exact_world
+            and reason is Reason.WORLD
+            and cs.stale
+            and cs.route is not None
+            and isinstance(cs.mission, RouteMission)
+        ):
             return cs.route, cs.mission.hint
         return None, 0
 

@@ -156,3 +156,12 @@ def test_repairs_in_a_field_of_obstacles_hold_fly_re_join_and_stay_within_the_sl
         checked += 1
     print(f"repairs checked {checked}, re-joined {rejoined}")
     assert checked >= 8 and rejoined >= 1, (checked, rejoined)
+
+
+def test_an_optimistic_world_is_planned_from_scratch_not_repaired() -> None:
+    """A mapped world's planning world is not the real one (exact_world false): no repair there (P5 "Repair", 4)."""
+    ctl = RouteController(THESIS, TARGET, 100.0, exact_world=False)
+    cs = ctl.start(KnownWorld((BEND,), cell_m=2000.0), VehicleState(0.0, 0.0, 0.0))
+    after = ctl.step(cs, VehicleState(1000.0, 0.0, 0.0), False, 3.4, KnownWorld((BEND, NEW), cell_m=2000.0))
+    assert after.log[-1].reason is Reason.WORLD and after.route is not None
+    assert not after.route.repaired and not after.log[-1].repaired and not after.changed
