@@ -173,11 +173,13 @@ class Planner:
         `old` itself where all of it from `from_index` on holds. The old route is certified from its end back to
         the last part that fails; the circles it turns on beyond, and circles tangent to its lines there, are ends
         of the search, each with the old route from there (`repair.rejoins_of`). None where nothing is left to
-        re-join, the route was planned for another target or margin, or the search finds no route.
+        re-join, the route was planned for another target, r_c, eps or margin (its certificate R + m is not this
+        planner's: new limits), or the search finds no route.
         """
         k = self.constants
-        if old.target != target or abs(old.margin_m - k.margin_m) > 1e-9 * k.margin_m:
-            return None
+        same_m = abs(old.margin_m - k.margin_m) <= 1e-9 * k.margin_m
+        if old.target != target or not same_m or abs(old.certified_m - k.witness_m) > 1e-9 * k.witness_m:
+            return None  # planned for another target, or with other r_c, eps or m (new limits): its tail may not fly
         clr = self._memo.clearance
         rejoins = rejoins_of(old, from_index, lambda p: certify(p, clr, k.rc, k.tol).ok, k.rho, k.rho)
         if rejoins is None:

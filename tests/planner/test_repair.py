@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import sys
+from dataclasses import replace
 
 import pytest
 
@@ -165,3 +166,19 @@ def test_an_optimistic_world_is_planned_from_scratch_not_repaired() -> None:
     after = ctl.step(cs, VehicleState(1000.0, 0.0, 0.0), False, 3.4, KnownWorld((BEND, NEW), cell_m=2000.0))
     assert after.log[-1].reason is Reason.WORLD and after.route is not None
     assert not after.route.repaired and not after.log[-1].repaired and not after.changed
+
+
+def test_a_route_planned_for_other_limits_is_not_repaired() -> None:
+    """A lower turn-rate limit (a larger r_c) or a wider epsilon: the old route's certificate is not this planner's, and
+    its tail may turn tighter than the new r_c, so the plan is from scratch."""
+    before = Planner(KnownWorld((BEND,), cell_m=2000.0), THESIS)
+    route = before.plan(VehicleState(0.0, 0.0, 0.0), TARGET, 100.0)
+    assert isinstance(route, Route)
+    changed = KnownWorld((BEND, NEW), cell_m=2000.0)
+    here = VehicleState(1000.0, 0.0, 0.0)
+    for limits in (replace(THESIS, max_turn_rate_rad_s=0.2), replace(THESIS, tolerance_m=2.0 * THESIS.tolerance_m)):
+        p = Planner(changed, limits)
+        assert p.repair(here, route, 1, TARGET, 100.0) is None
+        fixed = p.replan(here, TARGET, 100.0, route, 1)
+        assert isinstance(fixed, Route) and not fixed.repaired
+        assert_flyable(fixed, limits)
