@@ -43,8 +43,8 @@ class PlannerParams:
     corridor_rc: the start-target corridor's half width, in r_c, whose obstacles seed the graph (P5).
     margin_floor_m: the least margin a route may be planned with where its goal allows less than m (P3,
     `goalmargin.py`; None: eps / 10).
-    repair_slack: a repair after a local change ends on the old route once its length is within (1 + slack)
-    of the search's lower bound (P5 "Repair").
+    repair_slack: a repair after a local change is a weighted search, f = g + (1 + slack) h, so its route is
+    within (1 + slack) of the shortest chain through its graph (P5 "Repair").
     """
 
     margin_m: float | None = None

@@ -180,8 +180,7 @@ class Planner:
         same_m = abs(old.margin_m - k.margin_m) <= 1e-9 * k.margin_m
         if old.target != target or not same_m or abs(old.certified_m - k.witness_m) > 1e-9 * k.witness_m:
             return None  # planned for another target, or with other r_c, eps or m (new limits): its tail may not fly
-        clr = self._memo.clearance
-        rejoins = rejoins_of(old, from_index, lambda p: certify(p, clr, k.rc, k.tol).ok, k.rho, k.rho)
+        rejoins = rejoins_of(old, from_index, self._holds, k.rho, k.rho)
         if rejoins is None:
             return old  # it holds from from_index on
         if not rejoins:
@@ -313,7 +312,6 @@ class Planner:
         Every piece is certified, nearest an obstacle new since the parent world (`with_world`) first:
         those are the ones a local change can fail (the answer is the same, found sooner when it is no).
         """
-        k = self.constants
         pieces = route.pieces[from_index:]
         added = self._memo.added
 
@@ -326,7 +324,12 @@ class Planner:
             return min(box_gap(box, b) for b in added)
 
         ordered = sorted(pieces, key=gap) if added else pieces
-        return all(certify(p, self._memo.clearance, k.rc, k.tol).ok for p in ordered)
+        return all(self._holds(p) for p in ordered)
+
+    def _holds(self, piece: Piece) -> bool:
+        """Is the piece certified in this world (P4, the fast certificate at R + m)?"""
+        k = self.constants
+        return certify(piece, self._memo.clearance, k.rc, k.tol).ok
 
 
 def _nearest_end(rejoins: list[Rejoin], start: VehicleState) -> tuple[float, float]:

@@ -112,12 +112,10 @@ class Search:
         self.checker.ends += [(r.cx, r.cy, r.radius_m, r.direction) for r in self.rejoins]
         self.weight = 1.0 + slack  # a repair's: f = g + w h (weighted A*, within w of the optimum)
         self.rejoined = False  # the route found re-joins the old one (a repair)
-        # radius, departure angle, direction and tail length of each re-join circle
-        self._rejoin_arrays = (
-            np.array([(q.radius_m, q.phi_out, float(q.direction), q.tail_m) for q in self.rejoins], dtype=float)
-            .reshape(-1, 4)
-            .T
-        )
+        # each re-join circle's centre, radius, direction, departure angle and tail length, once
+        self._ends = np.array(
+            [(q.cx, q.cy, q.radius_m, float(q.direction), q.phi_out, q.tail_m) for q in self.rejoins], dtype=float
+        ).reshape(-1, 6)
         self.expansions = 0
         self.restarts = 0
         sx, sy, th = start
@@ -225,6 +223,9 @@ class Search:
             ok, blockers = self.checker.validate(
                 st.came_from, st.circle, st.phi_in, st.parent < 0, j, moves[3][rank], line
             )
+            end: tuple[Piece, ...] = ()
+            if ok and j < -len(self.goals):  # a repair's end: the old route from there, its arc certified too
+                ok, end, blockers = self._rejoin(-1 - j - len(self.goals), moves[8][rank])
             if not ok:
                 grew = False
                 for b in blockers:
@@ -232,13 +233,6 @@ class Search:
                 if grew:
                     return None
                 continue
-            end: tuple[Piece, ...] = ()
-            if j < -len(self.goals):
-                ok, end, blockers = self._rejoin(-1 - j - len(self.goals), moves[8][rank])
-                if not ok:
-                    if any([self._join(b) for b in blockers]):
-                        return None
-                    continue
             closed.add((j, st.circle))
             arc = Arc(g.cx[st.circle], g.cy[st.circle], g.r[st.circle], g.s[st.circle], st.phi_in, moves[3][rank])
             if j < 0:
@@ -330,10 +324,9 @@ class Search:
             return
         sw = sweeps_rad(st.phi_in, phi_out, sa, ra)
         cost = st.g + ra * sw + ln
-        if rejoin is None:
-            f = cost + hq if self.weight == 1.0 else cost + self.weight * hq
-        else:  # a repair's ends: their exact length; the rest weighted
-            f = np.where(rejoin, cost + hq, cost + self.weight * hq)
+        f = cost + self.weight * hq  # (w = 1 but in a repair: exactly cost + hq)
+        if rejoin is not None:  # a repair's ends: their exact length
+            f = np.where(rejoin, cost + hq, f)
         n_c = n_targets - len(self.goals) - len(self.rejoins)
         j = np.where(idx >= n_c, -1 - (idx - n_c), idx + g.n_start)
         order = np.argsort(f, kind="stable")
@@ -363,9 +356,8 @@ class Search:
         if n_rj:
             # a re-join circle's end: the arc on to the old departure, then the old tail (exact)
             rejoin = idx >= len(bx) - n_rj
-            e = idx[rejoin] - (len(bx) - n_rj)
-            rj = self._rejoin_arrays
-            hq[rejoin] = rj[0][e] * sweeps_rad(phi_j[rejoin], rj[1][e], rj[2][e], rj[0][e]) + rj[3][e]
+            r, d, phi_out, tail_m = self._ends[idx[rejoin] - (len(bx) - n_rj), 2:].T
+            hq[rejoin] = r * sweeps_rad(phi_j[rejoin], phi_out, d, r) + tail_m
         return idx, px, py, qx, qy, ln, np.arctan2(py - a[1], px - a[0]), phi_j, hq, rejoin
 
     def _targets(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -375,8 +367,7 @@ class Search:
         if self._targets_for != key:
             cx, cy, r, s = (v[g.n_start :] for v in g.arrays)
             goals = np.array(self.goals, dtype=float).reshape(-1, 2)
-            rj = [(q.cx, q.cy, q.radius_m, float(q.direction)) for q in self.rejoins]
-            ends = np.array(rj, dtype=float).reshape(-1, 4)
+            ends = self._ends
             self._target_arrays = (
                 np.concatenate([cx, goals[:, 0], ends[:, 0]]),
                 np.concatenate([cy, goals[:, 1], ends[:, 1]]),
