@@ -18,7 +18,7 @@ from typing import NoReturn
 
 from avoidd.errors import AvoiddError, InputError, one_line
 from avoidd.files.command_line import join_negative_values, value_options
-from avoidd.files.reader import settle_collector
+from avoidd.files.reader import frozen_for_flight
 from avoidd.files.scenario import load_scenario
 from avoidd.files.trajectory_csv import AUTOPILOT_MODE, WIND_COLUMNS, write_trajectory_csv
 from avoidd.frames import GeoOrigin
@@ -279,8 +279,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             if args.scenario is None:
                 raise InputError("SCENARIO.yaml", "is required (or --replay FLIGHT.tlog)")
             emu, address = make_emulator(args)
-            settle_collector()  # the emulator's flight, like the daemon's, is not paused by a pass over its setup
-            asyncio.run(_serve(emu, address, args.quiet, args.trajectory_out))
+            with frozen_for_flight():  # the emulator's flight, as the daemon's, not paused by a pass over its setup
+                asyncio.run(_serve(emu, address, args.quiet, args.trajectory_out))
         except AvoiddError as e:
             print(f"{PROG}: {one_line(str(e))}", file=sys.stderr)
             return 2

@@ -27,9 +27,9 @@ from avoidd.daemon.config import Config, parse_config
 from avoidd.daemon.protocol import Autopilot, VehicleType, is_guided
 from avoidd.daemon.service import Service
 from avoidd.daemon.setpoints import fixed_wing
+from avoidd.files.reader import frozen_for_flight
 from avoidd.files.scenario import Scenario, load_scenario
 from sim_bridge import DEFAULT_ORIGIN, Emulator, ScaledClock
-from tests.collector import flight_collector
 
 SETPOINTS = {"SET_POSITION_TARGET_LOCAL_NED", "SET_ATTITUDE_TARGET"}
 CHANGE_HEADING = mavlink.MAV_CMD_GUIDED_CHANGE_HEADING
@@ -280,8 +280,8 @@ async def flight(
     **config: object,
 ) -> AsyncIterator[Flight]:
     """The emulator on udpin, (a faulty proxy,) the daemon on udpout: a flight in progress (no pass of the collector
-    over the test process meanwhile: tests/collector.py)."""
-    with flight_collector():
+    over the test process meanwhile: `frozen_for_flight`, as `tests.loopback.fly`)."""
+    with frozen_for_flight(collect=False):
         async with _flight(scenario_path, speedup, faults, autopilot, vehicle_type, emulator_kwargs, link,
                            ground_station, config) as f:  # fmt: skip
             yield f

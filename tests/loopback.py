@@ -24,10 +24,10 @@ from avoidd.daemon.config import parse_config
 from avoidd.daemon.control import TickReport
 from avoidd.daemon.engage import Phase
 from avoidd.daemon.service import Service
+from avoidd.files.reader import frozen_for_flight
 from avoidd.files.scenario import load_scenario
 from avoidd.supervisor import Mode
 from sim_bridge import DEFAULT_ORIGIN, Emulator, ScaledClock
-from tests.collector import flight_collector
 from tests.faults import Audit, assert_within_turn_limit, audit_for
 
 SMALL = """
@@ -96,8 +96,9 @@ def commanding_ticks(reports: list[TickReport], times: list[float]) -> Callable[
 
 
 async def fly(scenario_path: Path, config: dict[str, Any], **options: Any) -> Flight:
-    """Fly (`_fly`'s options) with no pass of the collector over the test process mid-flight (tests/collector.py)."""
-    with flight_collector():
+    """Fly (`_fly`'s options) with no pass of the collector over the test process mid-flight (`frozen_for_flight`:
+    a full pass over it took 35-177 ms, at speedup 4-8 up to 1.4 simulated seconds flown blind)."""
+    with frozen_for_flight(collect=False):
         return await _fly(scenario_path, config, **options)
 
 

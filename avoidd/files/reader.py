@@ -293,16 +293,24 @@ def bulk_loading() -> Iterator[None]:
             gc.enable()
 
 
-def settle_collector() -> None:
-    """Collect once, then move every object alive to the collector's permanent generation (`gc.freeze`).
+@contextmanager
+def frozen_for_flight(collect: bool = True) -> Iterator[None]:
+    """A flight with the collector's view of what was alive before it frozen (`gc.freeze`), unfrozen after.
 
-    Called by a process that flies (`avoidd run`, `avoidd --sim`, sim-bridge's emulator) once it is set up and
-    before the flight: what is alive then (the modules imported, NumPy's, shapely's and pymavlink's tables, the
-    configuration, the world) lives as long as the process, and a full pass of the collector over it took 96 ms
-    of the daemon's event loop 3.8 s into `avoidd --sim examples/fig7_13_mixed.yaml --speedup 2` (at speedup 2 a
-    position 192 ms late: one latency warning in every run). Afterwards a pass walks only what the flight made.
-    Frozen objects are still freed by reference counting; a cycle among them, left from setting up, would be
-    kept (the collection first frees the cycles there are).
+    Around the flight of a process that flies (`avoidd run`, `avoidd --sim`, sim-bridge's emulator), once it is
+    set up: what is alive then (the modules imported, NumPy's, shapely's and pymavlink's tables, the
+    configuration, the world) lives as long as the flight, and a full pass of the collector over it took 96 ms of
+    the daemon's event loop 3.8 s into `avoidd --sim examples/fig7_13_mixed.yaml --speedup 2` (at speedup 2 a
+    position 192 ms late: one latency warning in every run). Meanwhile a pass walks only what the flight made;
+    after it, the frozen objects are the collector's again (nothing is kept; `bulk_loading`'s frozen world too, at
+    the flight's end). `collect`: one pass first, so that
+    the garbage of setting up is not frozen with it (the tests' in-process flights skip it: 35-177 ms each in a
+    test process, where at speedup 4-8 such a pass is up to 1.4 simulated seconds flown blind: tests/loopback.py).
     """
-    gc.collect()
+    if collect:
+        gc.collect()
     gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()

@@ -43,7 +43,7 @@ from avoidd.daemon.control import TickReport
 from avoidd.daemon.service import Service, ServiceError
 from avoidd.daemon.transport import open_transport
 from avoidd.errors import InputError
-from avoidd.files.reader import MAX_TEXT_BYTES, prepare_output_dir, settle_collector
+from avoidd.files.reader import MAX_TEXT_BYTES, frozen_for_flight, prepare_output_dir
 from avoidd.files.scenario import Scenario, load_scenario
 from avoidd.files.tlog import TlogWriter
 from avoidd.offline.outputs import write_outputs
@@ -88,8 +88,8 @@ def run_daemon(config_path: str, log_level: str | None = None, max_bytes: int = 
         for sig in (signal.SIGINT, signal.SIGTERM):
             loop.add_signal_handler(sig, task.cancel)
         svc = Service(cfg)
-        settle_collector()  # what the daemon holds for the flight is never scanned again (reader.settle_collector)
-        await svc.run()
+        with frozen_for_flight():  # what the daemon holds for the flight is not scanned meanwhile
+            await svc.run()
 
     try:
         asyncio.run(main())
@@ -249,7 +249,6 @@ async def fly(
                 modes.append((_vehicle_time_s(svc, clock), r.decision.mode))
 
         svc = Service(cfg, clock=clock, transport=transport, tap=tap, on_tick=on_tick)
-        settle_collector()
         wall0 = time.perf_counter()
         cmd = emulator_command(
             scenario_path, port, speedup=speedup, autopilot=autopilot, vehicle_type=vehicle_type, trajectory=traj_path,
@@ -257,9 +256,10 @@ async def fly(
         )  # fmt: skip
         proc = await asyncio.create_subprocess_exec(*cmd, stdin=asyncio.subprocess.DEVNULL, stderr=child_log)
         try:
-            async with asyncio.TaskGroup() as tg:
-                daemon = tg.create_task(svc.run(), name="daemon")
-                tg.create_task(_until_done(svc, proc, sc, clock, daemon), name="watch")
+            with frozen_for_flight():
+                async with asyncio.TaskGroup() as tg:
+                    daemon = tg.create_task(svc.run(), name="daemon")
+                    tg.create_task(_until_done(svc, proc, sc, clock, daemon), name="watch")
         finally:
             await _terminate(proc)
             logging.getLogger("avoidd").removeHandler(handler)
